@@ -89,6 +89,7 @@ fn job(
         reference_stress: None,
         driver: Driver::Auto,
         increments: None,
+        units: None,
         options: Default::default(),
         out: Some(out.to_path_buf()),
         plots: false,
@@ -295,6 +296,55 @@ fn material_constant_in_an_included_file() {
         .unwrap()
         .value;
     assert_eq!(read, s);
+}
+
+/// Requirement (issue 5, part 2: unit scaling): a recording written in kN and ms, with the
+/// deck's units given as `mm,N,s`, is converted before fitting: S is recovered as from the
+/// recording in N and s. The fit runs one-element FE (the in-memory history runs of
+/// `procedure::run_histories`) and must agree with the material-point driver.
+#[test]
+fn recording_units_are_converted_and_fe_agrees_with_the_point_driver() {
+    let dir = tempfile::tempdir().unwrap();
+    let deck = root().join(DECK);
+    let path = dir.path().join("loop_5Hz.csv");
+    recording(&deck, &[("freq", "5"), ("cycles", "1")], 0.0, 1, &path);
+    // The same samples in ms and kN (displacement stays in mm).
+    let text = std::fs::read_to_string(&path).unwrap();
+    let mut converted = String::from("time [ms],U3@TIP [mm],RF3@TOP [kN]\n");
+    for line in text.lines().skip(1) {
+        let v: Vec<f64> = line.split(',').map(|x| x.parse().unwrap()).collect();
+        converted.push_str(&format!("{:e},{:e},{:e}\n", 1e3 * v[0], v[1], 1e-3 * v[2]));
+    }
+    let kn = dir.path().join("loop_5Hz_kN.csv");
+    std::fs::write(&kn, converted).unwrap();
+    let mut fitted = Vec::new();
+    for driver in [Driver::Point, Driver::Fe] {
+        let mut case = CaseSpec::new(&kn.display().to_string());
+        case.set = vec![("freq".into(), "5".into()), ("cycles".into(), "1".into())];
+        let mut j = job(
+            &deck,
+            &[("S", "2.4")],
+            vec![case],
+            vec![spec("S", 0.1, 20.0)],
+            &dir.path().join(driver.name()),
+        );
+        j.units = Some("mm,N,s".into());
+        j.driver = driver;
+        let c = calibrate(&j, None).map_err(|f| f.render(false)).unwrap();
+        let s = c.result.values[0];
+        assert!(
+            (s / TRUE_S - 1.0).abs() < 1e-4,
+            "{}: S = {s}",
+            driver.name()
+        );
+        fitted.push(s);
+    }
+    assert!(
+        (fitted[0] / fitted[1] - 1.0).abs() < 1e-6,
+        "point {} vs FE {}",
+        fitted[0],
+        fitted[1]
+    );
 }
 
 /// Runs the binary from the crate root (so that paths in diagnostics are relative).

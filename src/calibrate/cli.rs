@@ -45,6 +45,10 @@ pub struct CalibrateArgs {
     /// Increments of the point driver (default: the step's initial increment)
     #[arg(long)]
     pub increments: Option<usize>,
+    /// The deck's units LENGTH,FORCE,TIME (e.g. mm,N,s): recording columns with a unit in
+    /// brackets are converted into them
+    #[arg(long, value_name = "LENGTH,FORCE,TIME")]
+    pub units: Option<String>,
     /// The recording columns compared (default: those named like the run's series, not
     /// displacements when a force is there too)
     #[arg(long, value_delimiter = ',', value_name = "COLUMN,...")]
@@ -147,6 +151,7 @@ fn job_of(args: &CalibrateArgs, a: &Arguments) -> Result<Job, Vec<Diagnostic>> {
             reference_stress: None,
             driver: Driver::Auto,
             increments: None,
+            units: None,
             options: Default::default(),
             out: None,
             plots: true,
@@ -335,6 +340,9 @@ fn job_of(args: &CalibrateArgs, a: &Arguments) -> Result<Job, Vec<Diagnostic>> {
     }
     if args.increments.is_some() {
         job.increments = args.increments;
+    }
+    if args.units.is_some() {
+        job.units = args.units.clone();
     }
     if args.out.is_some() {
         job.out = args.out.clone();

@@ -43,6 +43,7 @@ struct File {
     reference_stress: Option<f64>,
     driver: Option<Driver>,
     increments: Option<usize>,
+    units: Option<String>,
     #[serde(default)]
     set: BTreeMap<String, toml::Value>,
     out: Option<String>,
@@ -154,6 +155,7 @@ pub fn read(path: &Path) -> Result<Job, String> {
         reference_stress: file.reference_stress,
         driver: file.driver.unwrap_or_default(),
         increments: file.increments,
+        units: file.units,
         options: Default::default(),
         out: file.out.as_deref().map(at),
         plots: true,

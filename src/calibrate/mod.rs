@@ -100,6 +100,9 @@ pub struct Job {
     pub reference_stress: Option<f64>,
     pub driver: Driver,
     pub increments: Option<usize>,
+    /// `--units LENGTH,FORCE,TIME`: the deck's unit system; recording columns with a unit
+    /// in brackets are converted into it (`post::units`).
+    pub units: Option<String>,
     pub options: FitOptions,
     /// Folder of the calibrated deck and plots (default: beside the deck).
     pub out: Option<PathBuf>,
@@ -214,6 +217,21 @@ pub fn calibrate(
         }));
     }
     let sources = deck.sources.clone();
+    let units = match job
+        .units
+        .as_deref()
+        .map(crate::post::units::UnitSystem::parse)
+    {
+        None => None,
+        Some(Ok(u)) => Some(u),
+        Some(Err(message)) => {
+            return Err(Failure::one(
+                Diagnostic::error("tread::calibrate::bad_units", message)
+                    .with_help("give --units LENGTH,FORCE,TIME in the deck's units, e.g. mm,N,s"),
+                &sources,
+            ))
+        }
+    };
     let fit_specs: Vec<ParameterSpec> = job
         .fit
         .iter()
@@ -391,7 +409,12 @@ pub fn calibrate(
     for case in &job.cases {
         let origin = remap(case.origin, args_id);
         let recording = match crate::post::recording::read(&case.recording) {
-            Ok(r) => r,
+            Ok(mut r) => {
+                if let Some(u) = &units {
+                    r.to_unit_system(u);
+                }
+                r
+            }
             Err(e) => {
                 rendered.push_str(&e.render(false));
                 continue;

@@ -10,6 +10,7 @@ use super::params::Address;
 use crate::deck::source::Span;
 use crate::deck::{Deck, ReadOptions};
 use crate::model::Model;
+use crate::output::memory::HistoryTable;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
 
@@ -175,7 +176,32 @@ impl DeckSimulator {
         })
     }
 
-    fn fe(&self, case: &CaseRun, deck: &Deck, model: &Model) -> Result<Curves, String> {
+    fn fe(&self, case: &CaseRun, model: &Model) -> Result<Curves, String> {
+        let table = self.run_histories(model)?;
+        let names = table.names();
+        let mut curves = Curves::default();
+        for wanted in &case.wanted {
+            let Some(name) = names
+                .iter()
+                .find(|n| *n == wanted)
+                .or_else(|| names.iter().find(|n| n.eq_ignore_ascii_case(wanted)))
+            else {
+                continue;
+            };
+            let h = &table.series[name];
+            if curves.time.is_empty() {
+                curves.time = h.total_time.clone();
+            }
+            if h.total_time.len() == curves.time.len() {
+                curves.series.push((wanted.clone(), h.value.clone()));
+            }
+        }
+        Ok(curves)
+    }
+
+    /// One FE run of `model` with its history output kept in memory (no ODB); the status
+    /// files go to a scratch directory that is removed afterwards.
+    fn run_histories(&self, model: &Model) -> Result<HistoryTable, String> {
         let n = self.counter.fetch_add(1, Ordering::Relaxed);
         let directory = self.work.join(format!("run{n}"));
         std::fs::create_dir_all(&directory)
@@ -187,34 +213,13 @@ impl DeckSimulator {
             command_line: vec!["tread".into(), "calibrate".into()],
             convention: Default::default(),
         };
-        let result = crate::procedure::run(deck, model, &options)
+        let result = crate::procedure::run_histories(model, &options)
+            .map(|(_, table)| table)
             .map_err(|f| {
                 f.diagnostics
                     .first()
                     .map(|d| d.message.clone())
                     .unwrap_or_else(|| "the run failed".into())
-            })
-            .and_then(|summary| {
-                let odb = crate::output::Odb::open(&summary.odb).map_err(|e| e.to_string())?;
-                let names = odb.history_names().map_err(|e| e.to_string())?;
-                let mut curves = Curves::default();
-                for wanted in &case.wanted {
-                    let Some(name) = names
-                        .iter()
-                        .find(|n| *n == wanted)
-                        .or_else(|| names.iter().find(|n| n.eq_ignore_ascii_case(wanted)))
-                    else {
-                        continue;
-                    };
-                    let h = odb.history(name).map_err(|e| e.to_string())?;
-                    if curves.time.is_empty() {
-                        curves.time = h.total_time.clone();
-                    }
-                    if h.total_time.len() == curves.time.len() {
-                        curves.series.push((wanted.clone(), h.value));
-                    }
-                }
-                Ok(curves)
             });
         let _ = std::fs::remove_dir_all(&directory);
         result
@@ -224,36 +229,9 @@ impl DeckSimulator {
     /// history output requested, read from a run at the start values).
     pub fn available(&self, case: usize, values: &[f64]) -> Result<Vec<String>, String> {
         let c = &self.cases[case];
-        let (deck, model) = read_case(&c.deck, &c.overrides, &c.slots, values)?;
+        let (_deck, model) = read_case(&c.deck, &c.overrides, &c.slots, values)?;
         match c.driver {
-            Driver::Fe | Driver::Auto => {
-                let mut probe = c.clone();
-                probe.wanted = Vec::new();
-                let n = self.counter.fetch_add(1, Ordering::Relaxed);
-                let directory = self.work.join(format!("names{n}"));
-                std::fs::create_dir_all(&directory).map_err(|e| e.to_string())?;
-                let options = crate::procedure::RunOptions {
-                    job: "calibrate".into(),
-                    directory: directory.clone(),
-                    progress: false,
-                    command_line: vec!["tread".into(), "calibrate".into()],
-                    convention: Default::default(),
-                };
-                let names = crate::procedure::run(&deck, &model, &options)
-                    .map_err(|f| {
-                        f.diagnostics
-                            .first()
-                            .map(|d| d.message.clone())
-                            .unwrap_or_else(|| "the run failed".into())
-                    })
-                    .and_then(|s| {
-                        crate::output::Odb::open(&s.odb)
-                            .and_then(|o| o.history_names())
-                            .map_err(|e| e.to_string())
-                    });
-                let _ = std::fs::remove_dir_all(&directory);
-                names
-            }
+            Driver::Fe | Driver::Auto => Ok(self.run_histories(&model)?.names()),
             Driver::Point => {
                 let test = HomogeneousTest::recognise(&model, c.increments)?;
                 Ok(test.names().map(str::to_string).collect())
@@ -265,10 +243,10 @@ impl DeckSimulator {
 impl Simulator for DeckSimulator {
     fn simulate(&self, case: usize, values: &[f64]) -> Result<Curves, String> {
         let c = &self.cases[case];
-        let (deck, model) = read_case(&c.deck, &c.overrides, &c.slots, values)?;
+        let (_deck, model) = read_case(&c.deck, &c.overrides, &c.slots, values)?;
         match c.driver {
             Driver::Point => self.point(c, &model),
-            Driver::Fe | Driver::Auto => self.fe(c, &deck, &model),
+            Driver::Fe | Driver::Auto => self.fe(c, &model),
         }
     }
 }

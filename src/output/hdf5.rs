@@ -26,7 +26,8 @@
 //!   `k × n_cells`). VTK time steps are the frames of all analysis steps, valued by total
 //!   time; a frame whose total time does not exceed the last one written (frame 0 of a step,
 //!   which repeats the end of the previous step) is kept in `/odb` only.
-//! * **Flushed after every frame and history sample** ([`hdf5::File::flush`]), so a killed
+//! * **Flushed after every frame and after the history samples of every increment**
+//!   ([`hdf5::File::flush`], from [`OutputWriter::flush`]), so a killed
 //!   run leaves a file with every converged increment. The default (oldest) file format is
 //!   used on purpose: it has no "file open for writing" flag, so such a file opens normally.
 
@@ -1215,7 +1216,11 @@ impl OutputWriter for OdbWriter {
                 }
             }
         }
-        self.flush()
+        Ok(())
+    }
+
+    fn flush(&mut self) -> Result<(), OutputError> {
+        OdbWriter::flush(self)
     }
 
     fn end_step(&mut self, stats: &StepStatistics) -> Result<(), OutputError> {

@@ -8,11 +8,13 @@
 //! history output, energies, solver statistics, the deck text and the provenance. The layout
 //! is documented, group by group, in `docs/odb.md`.
 //!
-//! Every frame and every history append is flushed to disk, so a run that is killed or fails
-//! leaves a readable file holding every converged increment written so far.
+//! Every frame, and the history samples of every converged increment, are flushed to disk, so
+//! a run that is killed or fails leaves a readable file holding every converged increment
+//! written so far. [`memory::HistoryTable`] is the in-memory sink for trial runs.
 
 pub mod dat;
 pub mod hdf5;
+pub mod memory;
 pub mod reader;
 pub mod vtk;
 
@@ -284,6 +286,9 @@ pub trait OutputWriter {
     fn write_frame(&mut self, frame: &Frame<'_>) -> Result<(), OutputError>;
     /// History output samples (may also be called between steps).
     fn write_history(&mut self, record: &HistoryRecord<'_>) -> Result<(), OutputError>;
+    /// The end of a converged increment's records: make everything written so far durable
+    /// (the ODB flushes the file once here rather than after every history sample).
+    fn flush(&mut self) -> Result<(), OutputError>;
     fn end_step(&mut self, stats: &StepStatistics) -> Result<(), OutputError>;
     fn finish(self: Box<Self>) -> Result<(), OutputError>;
 }

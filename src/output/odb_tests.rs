@@ -150,7 +150,8 @@ fn write_frame(
     writer.write_history(&HistoryRecord::Energies {
         total_time,
         energies: &energies,
-    })
+    })?;
+    OutputWriter::flush(writer)
 }
 
 fn step_meta(name: &str, start: f64) -> StepMeta<'_> {

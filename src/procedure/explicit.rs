@@ -42,7 +42,7 @@ use crate::element::registry::Convention;
 use crate::element::{ElementError, Kinematics, MAX_ELEMENT_NODES};
 use crate::model::load::BoundaryKind;
 use crate::model::step::{ExplicitDynamic, ExplicitIncrementation, MassScaling};
-use crate::output::{EnergyTotals, OdbWriter, StepStatistics};
+use crate::output::{EnergyTotals, OutputWriter, StepStatistics};
 
 /// How many status lines a step writes (about): one every `increments / STATUS_LINES`.
 const STATUS_LINES: f64 = 100.0;
@@ -217,7 +217,7 @@ pub fn run_step(
     step_start_total: f64,
     state: &mut SolutionState,
     recorder: &mut Recorder,
-    odb: &mut OdbWriter,
+    odb: &mut dyn OutputWriter,
 ) -> Result<StepStatistics, StepFailure> {
     let step_started = std::time::Instant::now();
     let mut stats = StepStatistics::default();

@@ -23,6 +23,7 @@ use crate::element::Kinematics;
 use crate::model::step::Procedure;
 use crate::model::Model;
 use crate::output::hdf5::RunInfo;
+use crate::output::memory::HistoryTable;
 use crate::output::{OdbWriter, OutputWriter, StepMeta, StepStatistics};
 use std::path::{Path, PathBuf};
 
@@ -72,14 +73,52 @@ fn output_error(path: &Path, err: impl std::fmt::Display) -> Diagnostic {
     .with_help("check that the output directory exists and is writable")
 }
 
-/// Run every step of `model` (read from `deck`).
+/// Run every step of `model` (read from `deck`) into the output database
+/// `DIRECTORY/JOB.h5`.
 pub fn run(
     deck: &Deck,
     model: &Model,
     options: &RunOptions,
 ) -> Result<RunSummary, Box<RunFailure>> {
+    let odb = options.directory.join(format!("{}.h5", options.job));
+    let info = RunInfo {
+        command_line: &options.command_line,
+        sources: Some(&deck.sources),
+    };
+    let (summary, writer) = execute(model, options, odb, |summary| {
+        OdbWriter::create(&summary.odb, &model.mesh, &info)
+            .map_err(|e| output_error(&summary.odb, e))
+    })?;
+    if let Err(e) = Box::new(writer).finish() {
+        let d = output_error(&summary.odb, e);
+        return Err(failure(vec![d], summary));
+    }
+    Ok(summary)
+}
+
+/// Run every step of `model`, keeping only the history output, in memory: no ODB is written
+/// (`JOB.sta` and `JOB.msg` still are, in DIRECTORY). The trial runs of `tread calibrate` and
+/// `tread diagnose` use it, since they compare history series only.
+pub fn run_histories(
+    model: &Model,
+    options: &RunOptions,
+) -> Result<(RunSummary, HistoryTable), Box<RunFailure>> {
+    execute(model, options, PathBuf::new(), |_| {
+        Ok(HistoryTable::default())
+    })
+}
+
+/// The steps of `model`, their results written to the sink `create` opens once the model
+/// has been checked (nothing is written for a deck refused before the first step). The
+/// sink is returned unfinished; after a failure it has been flushed and dropped.
+fn execute<W: OutputWriter + 'static>(
+    model: &Model,
+    options: &RunOptions,
+    results: PathBuf,
+    create: impl FnOnce(&RunSummary) -> Result<W, Diagnostic>,
+) -> Result<(RunSummary, W), Box<RunFailure>> {
     let mut summary = RunSummary {
-        odb: options.directory.join(format!("{}.h5", options.job)),
+        odb: results,
         status: options.directory.join(format!("{}.sta", options.job)),
         ..RunSummary::default()
     };
@@ -156,13 +195,9 @@ pub fn run(
 
     summary.warnings.extend(stability_warnings(&system));
 
-    let info = RunInfo {
-        command_line: &options.command_line,
-        sources: Some(&deck.sources),
-    };
-    let mut odb = match OdbWriter::create(&summary.odb, &model.mesh, &info) {
+    let mut odb = match create(&summary) {
         Ok(w) => w,
-        Err(e) => return Err(failure(vec![output_error(&summary.odb, e)], summary)),
+        Err(d) => return Err(failure(vec![d], summary)),
     };
     let mut recorder = match record::Recorder::new(&system, options, &summary) {
         Ok(r) => r,
@@ -256,16 +291,13 @@ pub fn run(
             Ok(_) => total_time += procedure.time_period(),
             Err(f) => {
                 recorder.finish_status(false);
-                let _ = Box::new(odb).finish();
+                let _ = odb.flush();
                 return Err(failure(f.diagnostics, summary));
             }
         }
     }
     recorder.finish_status(true);
-    if let Err(e) = Box::new(odb).finish() {
-        return Err(failure(vec![output_error(&summary.odb, e)], summary));
-    }
-    Ok(summary)
+    Ok((summary, odb))
 }
 
 /// Model definitions the deck reader accepts but the solver does not execute yet: each is a

@@ -19,7 +19,7 @@ use crate::model::output::{
 use crate::output::dat::{e13_6, DatElement, DatElementScalar, DatNodal, DatWriter, Totals};
 use crate::output::{
     ElementField, ElementVariable, EnergyTotals, Frame, HistoryRecord, HistoryRegion, NodalField,
-    NodalVariable, OdbWriter, OutputWriter,
+    NodalVariable, OutputWriter,
 };
 use std::fs::File;
 use std::io::{BufWriter, Write};
@@ -183,6 +183,8 @@ pub struct Recorder {
     plan: StepPlan,
     progress: Option<indicatif::ProgressBar>,
     step_period: f64,
+    /// Where the results go, for error messages (`JOB.h5`; empty for an in-memory sink).
+    results_path: PathBuf,
 }
 
 fn io_error(path: &std::path::Path, e: std::io::Error) -> Diagnostic {
@@ -246,6 +248,7 @@ impl Recorder {
             plan: StepPlan::default(),
             progress,
             step_period: 1.0,
+            results_path: summary.odb.clone(),
         })
     }
 
@@ -592,7 +595,7 @@ impl Recorder {
         &mut self,
         system: &System<'_>,
         state: &SolutionState,
-        odb: &mut OdbWriter,
+        odb: &mut dyn OutputWriter,
         increment: u32,
         step_time: f64,
         total_time: f64,
@@ -613,7 +616,7 @@ impl Recorder {
         &mut self,
         system: &System<'_>,
         state: &SolutionState,
-        odb: &mut OdbWriter,
+        odb: &mut dyn OutputWriter,
         at: (u32, f64, f64, bool),
         extras: HistoryExtras<'_>,
     ) -> Result<(), Diagnostic> {
@@ -626,7 +629,7 @@ impl Recorder {
             self.plan.history_frequency.advance(step_time);
         }
         let plan = &self.plan;
-        let path = odb.path().to_path_buf();
+        let path = &self.results_path;
         let err = |e: crate::output::OutputError| {
             Diagnostic::error(
                 "tread::run::output",
@@ -824,6 +827,7 @@ impl Recorder {
                 })
                 .map_err(err)?;
             }
+            odb.flush().map_err(err)?;
         }
         if increment > 0 && !self.plan.prints.is_empty() {
             self.print(system, state, total_time)?;

@@ -22,7 +22,7 @@ use crate::diag::Diagnostic;
 use crate::element::{Kinematics, PointResult};
 use crate::model::load::BoundaryKind;
 use crate::model::step::Incrementation;
-use crate::output::{OdbWriter, StepStatistics};
+use crate::output::{OutputWriter, StepStatistics};
 use crate::solve::linear::{LinearSolveError, TangentSolver};
 use crate::solve::newton::{self, Controls, IterationNorms};
 
@@ -147,7 +147,7 @@ pub fn run_step(
     step_start_total: f64,
     state: &mut SolutionState,
     recorder: &mut Recorder,
-    odb: &mut OdbWriter,
+    odb: &mut dyn OutputWriter,
 ) -> Result<StepStatistics, StepFailure> {
     let mut stats = StepStatistics::default();
     let fail = |diagnostics: Vec<Diagnostic>, stats: StepStatistics| StepFailure {
