@@ -516,15 +516,18 @@ fn elements_named(model: &Model, name: &str) -> Option<Vec<ElemIx>> {
         .filter(|m| !m.is_empty())
 }
 
-/// True for a surface element that only carries rebar layers (SFM3D4/SFM3D4R with a
-/// `*SURFACE SECTION` that has `*REBAR LAYER`s): it has no continuum formulation, its cords
-/// are [`RebarInstance`]s on its own nodes.
-pub fn is_rebar_surface(model: &Model, e: ElemIx) -> bool {
+/// True for a surface element (SFM3D4/SFM3D4R with a `*SURFACE SECTION`): it has no
+/// stiffness of its own (Abaqus Analysis User's Guide, "Surface elements": they carry only
+/// their rebar layers), so it has no continuum formulation; its cords, if it has
+/// `*REBAR LAYER`s, are [`RebarInstance`]s on its own nodes. Without layers it still serves
+/// as a face: a rim closing a fluid cavity, a surface for loads.
+pub fn is_surface_element(model: &Model, e: ElemIx) -> bool {
     let ty = model.mesh.elements.types[e as usize];
     matches!(ty, ElementType::SFM3D4 | ElementType::SFM3D4R)
-        && model.sections.section_of(e).is_some_and(|s| {
-            matches!(s.kind, SectionKind::Surface { .. }) && !s.rebar_layers.is_empty()
-        })
+        && model
+            .sections
+            .section_of(e)
+            .is_some_and(|s| matches!(s.kind, SectionKind::Surface { .. }))
 }
 
 /// Cord modulus of a rebar material, or the diagnostic.
@@ -575,7 +578,7 @@ fn cord_modulus(model: &Model, mi: usize, named_at: Span) -> Result<f64, Diagnos
 /// element follows the host element containing it, u_s = Σ_a N_a(ξ_s) u_a (ξ_s found by
 /// Newton's method on the host's isoparametric map), as (dependent dof, [(master dof,
 /// coefficient)]) for `LinearConstraints`. Hosts: hexahedra of `HOST ELSET` (all hexahedra
-/// without it); embedded elements: rebar surfaces ([`is_rebar_surface`]).
+/// without it); embedded elements: rebar surfaces ([`is_surface_element`]).
 #[allow(clippy::type_complexity)]
 pub fn embedded_constraints(model: &Model) -> Result<Vec<(u32, Vec<(u32, f64)>)>, Vec<Diagnostic>> {
     let mesh = &model.mesh;
@@ -608,7 +611,7 @@ pub fn embedded_constraints(model: &Model) -> Result<Vec<(u32, Vec<(u32, f64)>)>
         let mut seen = std::collections::HashSet::new();
         for &r in &embedded.embedded {
             for e in mesh.elements_of(r) {
-                if !is_rebar_surface(model, e) {
+                if !is_surface_element(model, e) {
                     let ty = mesh.elements.types[e as usize];
                     errors.push(
                         Diagnostic::error(

@@ -267,8 +267,24 @@ impl<'m> System<'m> {
                 }
                 continue;
             }
-            // Surface elements that only carry rebar layers are rebar instances.
-            if super::rebar::is_rebar_surface(model, e) {
+            // Surface elements have no stiffness of their own; their rebar layers are
+            // rebar instances (`analysis::rebar`), which refuse a DENSITY for them.
+            if super::rebar::is_surface_element(model, e) {
+                if let Some(section) = model.sections.section_of(e) {
+                    if matches!(section.kind, SectionKind::Surface { density: Some(_) })
+                        && section.rebar_layers.is_empty()
+                        && reported_types.insert(ty)
+                    {
+                        diagnostics.push(
+                            Diagnostic::error(
+                                "tread::run::not_supported",
+                                "not supported yet: *SURFACE SECTION, DENSITY in the solver (surface elements carry no mass)",
+                            )
+                            .with_label(section.origin, "this section")
+                            .with_help("remove DENSITY, or put the mass on the nodes with *MASS elements"),
+                        );
+                    }
+                }
                 continue;
             }
             let Some(formulation) = registry::formulation_with(ty, convention) else {

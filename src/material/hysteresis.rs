@@ -154,11 +154,10 @@ impl BergstromBoyce {
     /// Network-B principal Kirchhoff stresses at logarithmic elastic strains `eps`.
     fn principal(&self, eps: &Vector3<f64>) -> PrincipalResponse {
         let stretch2 = eps.map(|e| (2.0 * e).exp());
-        let c = Matrix3::from_diagonal(&stretch2);
-        let iso = self.network.isochoric(&c, true);
+        let iso = self.network.isochoric_principal(&stretch2);
         let s = self.constants.scaling;
-        let tangent = iso.tangent.unwrap_or_else(Matrix6::zeros);
-        let kirchhoff = Vector3::from_fn(|i, _| s * stretch2[i] * iso.stress[(i, i)]);
+        let tangent = iso.tangent;
+        let kirchhoff = Vector3::from_fn(|i, _| s * stretch2[i] * iso.stress[i]);
         // τ_i = λ_i² S_ii, dE_jj/dε_j = λ_j²: dτ_i/dε_j = 2 δ_ij τ_i + λ_i² D_ij λ_j².
         let stiffness = Matrix3::from_fn(|i, j| {
             let diagonal = if i == j { 2.0 * kirchhoff[i] } else { 0.0 };

@@ -12,11 +12,11 @@
 //! (μ0 = 2 W1 at Ī1 = 3 reproduces the Abaqus series term by term.) Stress and tangent:
 //! [`isochoric_from_invariants`].
 
-use nalgebra::Matrix3;
+use nalgebra::{Matrix3, Vector3};
 
 use super::{
-    isochoric_from_invariants, Hyperelastic, InvariantDerivatives, IsochoricResponse,
-    VolumetricPotential, VolumetricResponse,
+    isochoric_from_invariants, principal_from_invariants, Hyperelastic, InvariantDerivatives,
+    IsochoricResponse, PrincipalIsochoric, VolumetricPotential, VolumetricResponse,
 };
 
 /// Coefficients C_i of the inverse-Langevin series.
@@ -85,6 +85,10 @@ impl Hyperelastic for ArrudaBoyce {
 
     fn isochoric(&self, c: &Matrix3<f64>, with_tangent: bool) -> IsochoricResponse {
         isochoric_from_invariants(c, with_tangent, |i1, _| self.invariant_derivatives(i1))
+    }
+
+    fn isochoric_principal(&self, c: &Vector3<f64>) -> PrincipalIsochoric {
+        principal_from_invariants(c, |i1, _| self.invariant_derivatives(i1))
     }
 
     fn volumetric(&self, j: f64) -> VolumetricResponse {

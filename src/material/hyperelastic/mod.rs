@@ -14,7 +14,7 @@
 //! [`isochoric_from_invariants`] turns them into stress and tangent. Ogden works on the
 //! principal stretches (the only law here that needs an eigen-decomposition).
 
-use nalgebra::{Matrix3, Matrix6, Vector6};
+use nalgebra::{Matrix3, Matrix6, Vector3, Vector6};
 
 use super::kinematics::{voigt_from, VOIGT};
 use super::{Energies, Material, MaterialInput, MaterialResponse, Outcome, TangentRequest};
@@ -42,6 +42,18 @@ pub struct IsochoricResponse {
     pub stress: Matrix3<f64>,
     /// dS_iso/dE in Voigt form (Abaqus order), if requested.
     pub tangent: Option<Matrix6<f64>>,
+}
+
+/// Isochoric response at a diagonal C = diag(c₁, c₂, c₃) (principal axes): what network B of
+/// `*HYSTERESIS` needs in the principal frame of its elastic stretch.
+#[derive(Clone, Copy, Debug)]
+pub struct PrincipalIsochoric {
+    /// W̄.
+    pub energy: f64,
+    /// The diagonal S_ii of S_iso (its off-diagonal entries vanish).
+    pub stress: Vector3<f64>,
+    /// The normal block dS_ii/dE_jj of the tangent.
+    pub tangent: Matrix3<f64>,
 }
 
 /// A stateless hyperelastic law.
@@ -73,6 +85,18 @@ pub trait Hyperelastic: Send + Sync + std::fmt::Debug {
     fn isochoric_kirchhoff(&self, b: &Matrix3<f64>, j: f64) -> Option<(Matrix3<f64>, f64)> {
         let _ = (b, j);
         None
+    }
+    /// [`Self::isochoric`] at C = diag(`c`), stress diagonal and normal tangent block only.
+    /// The default goes through the full response; invariant-based laws override it with
+    /// [`principal_from_invariants`], several times cheaper.
+    fn isochoric_principal(&self, c: &Vector3<f64>) -> PrincipalIsochoric {
+        let iso = self.isochoric(&Matrix3::from_diagonal(c), true);
+        let tangent = iso.tangent.unwrap_or_else(Matrix6::zeros);
+        PrincipalIsochoric {
+            energy: iso.energy,
+            stress: iso.stress.diagonal(),
+            tangent: Matrix3::from_fn(|i, j| tangent[(i, j)]),
+        }
     }
 }
 
@@ -235,6 +259,46 @@ pub fn isochoric_from_invariants(
     }
 }
 
+/// [`isochoric_from_invariants`] at a diagonal C = diag(c): the same formulas with
+/// C⁻¹ = diag(1/cᵢ) and B = diag(I1 − cᵢ), evaluated for the diagonal of the stress and
+/// the normal entries (iijj) of the tangent only, where (C⁻¹⊙C⁻¹)_iijj = δ_ij / cᵢ² and
+/// 𝕀_iijj = δ_ij.
+pub fn principal_from_invariants(
+    c: &Vector3<f64>,
+    energy: impl Fn(f64, f64) -> InvariantDerivatives,
+) -> PrincipalIsochoric {
+    let i1 = c.sum();
+    let i2 = c[0] * c[1] + c[1] * c[2] + c[2] * c[0];
+    let i3 = c[0] * c[1] * c[2];
+    let j_m23 = i3.powf(-1.0 / 3.0);
+    let j_m43 = j_m23 * j_m23;
+    let d = energy(j_m23 * i1, j_m43 * i2);
+    let c_inv = c.map(|x| 1.0 / x);
+    let b = c.map(|x| i1 - x);
+    let di1 = c_inv.map(|ci| (1.0 - i1 / 3.0 * ci) * j_m23);
+    let di2 = Vector3::from_fn(|i, _| (b[i] - 2.0 / 3.0 * i2 * c_inv[i]) * j_m43);
+    let stress = (di1 * d.w1 + di2 * d.w2) * 2.0;
+    let tangent = Matrix3::from_fn(|i, j| {
+        let delta = if i == j { 1.0 } else { 0.0 };
+        let (ci, cj) = (c_inv[i], c_inv[j]);
+        let sym_ci = delta * ci * ci;
+        let h1 = j_m23 * (-(cj + ci) / 3.0 + i1 / 9.0 * ci * cj + i1 / 3.0 * sym_ci);
+        let h2 = j_m43
+            * (1.0 - delta - 2.0 / 3.0 * (b[i] * cj + ci * b[j])
+                + 4.0 / 9.0 * i2 * ci * cj
+                + 2.0 / 3.0 * i2 * sym_ci);
+        let outer = di1[i] * di1[j] * d.w11
+            + (di1[i] * di2[j] + di2[i] * di1[j]) * d.w12
+            + di2[i] * di2[j] * d.w22;
+        4.0 * (outer + d.w1 * h1 + d.w2 * h2)
+    });
+    PrincipalIsochoric {
+        energy: d.w,
+        stress,
+        tangent,
+    }
+}
+
 /// Abaqus hyperelastic forms (the `*HYPERELASTIC` option, plus `*ELASTIC` isotropic as
 /// St Venant-Kirchhoff).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -367,6 +431,45 @@ mod tests {
         assert!(StVenantKirchhoff::new(1.0, 0.5).is_err());
         assert!(from_form(HyperelasticForm::NeoHooke, &[0.5, 0.1, 3.0]).is_err());
         assert!(from_form(HyperelasticForm::Ogden { order: 7 }, &[]).is_err());
+    }
+
+    /// Requirement: the principal-frame shortcut of invariant-based laws equals the general
+    /// response at a diagonal C (stress diagonal and normal tangent block), for laws with
+    /// Ī1 and Ī2 terms; the trait's default path gives the same for Ogden.
+    #[test]
+    fn principal_response_equals_the_general_one_at_a_diagonal_c() {
+        let laws: Vec<Box<dyn Hyperelastic>> = vec![
+            Box::new(
+                Polynomial::new(
+                    &[(1, 0, 0.4), (0, 1, 0.1), (1, 1, 0.02), (2, 0, 0.01)],
+                    &[0.02],
+                )
+                .unwrap(),
+            ),
+            Box::new(ReducedPolynomial::yeoh(0.5, -0.02, 0.003, &[0.02]).unwrap()),
+            Box::new(ArrudaBoyce::new(1.0, 3.0, 0.01).unwrap()),
+            Box::new(Ogden::new(&[(0.6, 1.3), (0.01, 5.0)], &[0.01]).unwrap()),
+        ];
+        for c in [
+            Vector3::new(1.7, 0.6, 1.1),
+            Vector3::new(0.5, 0.5, 3.2),
+            Vector3::new(1.0, 1.0, 1.0),
+        ] {
+            for law in &laws {
+                let general = law.isochoric(&Matrix3::from_diagonal(&c), true);
+                let tangent = general.tangent.unwrap();
+                let principal = law.isochoric_principal(&c);
+                let scale = tangent.amax().max(general.stress.amax());
+                assert!((principal.energy - general.energy).abs() < 1e-14 * scale.max(1.0));
+                for i in 0..3 {
+                    assert!((principal.stress[i] - general.stress[(i, i)]).abs() < 1e-13 * scale);
+                    for j in 0..3 {
+                        let d = (principal.tangent[(i, j)] - tangent[(i, j)]).abs();
+                        assert!(d < 1e-12 * scale, "{law:?} at {c}: ({i},{j}) {d:e}");
+                    }
+                }
+            }
+        }
     }
 
     /// Requirement: from_form reads constants in Abaqus data-line order and reports the

@@ -10,11 +10,11 @@
 //! Stress and tangent follow from W1 = ∂W/∂Ī1, W2, W11, W12, W22 through
 //! [`isochoric_from_invariants`] (Holzapfel, Nonlinear Solid Mechanics, eqs. 6.32–6.34).
 
-use nalgebra::Matrix3;
+use nalgebra::{Matrix3, Vector3};
 
 use super::{
-    isochoric_from_invariants, Hyperelastic, InvariantDerivatives, IsochoricResponse,
-    VolumetricPotential, VolumetricResponse,
+    isochoric_from_invariants, principal_from_invariants, Hyperelastic, InvariantDerivatives,
+    IsochoricResponse, PrincipalIsochoric, VolumetricPotential, VolumetricResponse,
 };
 
 /// The polynomial form; `coefficients[i][j]` is C_ij.
@@ -121,6 +121,10 @@ impl Hyperelastic for Polynomial {
 
     fn isochoric(&self, c: &Matrix3<f64>, with_tangent: bool) -> IsochoricResponse {
         isochoric_from_invariants(c, with_tangent, |i1, i2| self.invariant_derivatives(i1, i2))
+    }
+
+    fn isochoric_principal(&self, c: &Vector3<f64>) -> PrincipalIsochoric {
+        principal_from_invariants(c, |i1, i2| self.invariant_derivatives(i1, i2))
     }
 
     fn volumetric(&self, j: f64) -> VolumetricResponse {

@@ -10,11 +10,11 @@
 //!
 //! Stress and tangent: [`isochoric_from_invariants`] (Holzapfel, eqs. 6.32–6.34).
 
-use nalgebra::Matrix3;
+use nalgebra::{Matrix3, Vector3};
 
 use super::{
-    isochoric_from_invariants, Hyperelastic, InvariantDerivatives, IsochoricResponse,
-    VolumetricPotential, VolumetricResponse,
+    isochoric_from_invariants, principal_from_invariants, Hyperelastic, InvariantDerivatives,
+    IsochoricResponse, PrincipalIsochoric, VolumetricPotential, VolumetricResponse,
 };
 
 /// The reduced polynomial form; `coefficients[i − 1]` is C_i0.
@@ -105,6 +105,10 @@ impl Hyperelastic for ReducedPolynomial {
 
     fn isochoric(&self, c: &Matrix3<f64>, with_tangent: bool) -> IsochoricResponse {
         isochoric_from_invariants(c, with_tangent, |i1, _| self.invariant_derivatives(i1))
+    }
+
+    fn isochoric_principal(&self, c: &Vector3<f64>) -> PrincipalIsochoric {
+        principal_from_invariants(c, |i1, _| self.invariant_derivatives(i1))
     }
 
     fn volumetric(&self, j: f64) -> VolumetricResponse {
