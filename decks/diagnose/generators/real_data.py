@@ -37,14 +37,14 @@ def write_case_toml(folder, description, args, verdict, drop, extra=""):
         f.write(extra)
 
 
-def box_units(lx, ly, lz, what):
+def box_units(lx, ly, lz, what, d1_note):
     return "\n".join([
         "** Units: N, mm, s, tonne, MPa.",
         f"** One C3D8H element, an {lx:.7g} x {ly:.7g} x {lz:.7g} mm box: {what}.",
         "** The three symmetry planes keep the stress uniaxial and the lateral faces free; the",
         "** top face follows the measured displacement history (an *AMPLITUDE table included",
         "** from a file, magnitude 1 mm), so RF3@TOP is the specimen force the test measured.",
-        "** D1 = 1e-5 1/MPa stands for incompressible rubber; written as a number, not fitted.",
+        f"** {d1_note}; written as a number, not fitted.",
     ])
 
 
@@ -79,8 +79,14 @@ def treloar():
          ("hist", '"history_ramp.inp"', "loading (not fitted): u = t, *AMPLITUDE PULL"),
          ("dt", "0.01", "fixed increment (pseudo-s) and end of the ramp"),
          ("t_end", repr(float(t_end)), None)],
-        ["*HYPERELASTIC, NEO HOOKE", "<C10>, 1e-5"],
-        ["*INCLUDE, INPUT=<hist>"], ["*STATIC, DIRECT", "<dt>, <t_end>"], "1.0")
+        ["*HYPERELASTIC, NEO HOOKE", "<C10>, 1e-3"],
+        ["*INCLUDE, INPUT=<hist>"], ["*STATIC, DIRECT", "<dt>, <t_end>"], "1.0",
+        units=cube_deck.UNITS.replace(
+            "D1 = 1e-5 1/MPa (K/mu = 2e5) stands for the incompressible truth model:\n"
+            "** its effect on the force is below 1e-5 of the peak.",
+            "D1 = 1e-3 1/MPa (K/mu about 3500) stands for incompressible rubber: the\n"
+            "** fitted C10 differs from the D1 = 0 fit by 0.2 %. (With D1 = 1e-5 the material-point\n"
+            "** driver's Newton stalls at its 1e-12 tolerance near lambda = 6.3.)"))
     with open(os.path.join(folder, "base.inp"), "w") as f:
         f.write(text)
     write_case_toml(folder, "Treloar (1944) uniaxial tension, neo-Hooke base: strain stiffening left out",
@@ -117,7 +123,8 @@ def vhb():
             [f"VHB 4910 load-unload at {rate} /s to lambda = 3 (Chongran-Zhao/VHB4910_data, a23efd8),",
              f"tests/data/real/vhb4910_zhao2025/loading_unloading/{name}.csv, every {every}th sample,",
              "measured force (N) and crosshead displacement (mm), not smoothed."])
-        t_end = float(t[-1])
+        # The fixed increments must reach the last sample: the end is the next multiple of dt.
+        t_end = round(math.ceil(t[-1] / dt - 1e-9) * dt, 9)
         args += ["--recording", f'{rec},hist="{hist}",dt={dt!r},t_end={t_end!r}']
         print(f"real_vhb4910/{rec}: {len(t)} rows, t_end {t_end}")
     heldout = []
@@ -139,7 +146,7 @@ def vhb():
             os.path.join(folder, rec), t, [("RF3@TOP [N]", force), ("U3@TIP [mm]", u)],
             [f"VHB 4910 single-step relaxation, tests/data/real/vhb4910_zhao2025/relaxation/{name}.csv,",
              "held out: never given to tread diagnose; the test predicts it with diagnosed.inp."])
-        heldout.append(f'{rec},hist="{hist}",dt=0.1,t_end={float(t[-1])!r}')
+        heldout.append(f'{rec},hist="{hist}",dt=0.1,t_end={math.ceil(t[-1] * 10) / 10!r}')
         print(f"real_vhb4910/{rec}: {len(t)} rows (held out)")
     text = cube_deck.deck(
         "Diagnose case real_vhb4910: VHB 4910 load-unload loops at three rates, purely hyperelastic base",
@@ -150,11 +157,12 @@ def vhb():
          ("C30", "1e-5", None),
          ("hist", '"history_0d01_3d0.inp"', "loading (not fitted): the measured history, increment, end"),
          ("dt", "0.5", None),
-         ("t_end", "400.08", None)],
-        ["*HYPERELASTIC, YEOH", "<C10>, <C20>, <C30>, 1e-5"],
+         ("t_end", "400.5", None)],
+        ["*HYPERELASTIC, YEOH", "<C10>, <C20>, <C30>, 0.01"],
         ["*INCLUDE, INPUT=<hist>"], ["*STATIC, DIRECT", "<dt>, <t_end>"], "1.0",
         nodes=cube_deck.box_nodes(VHB_SIDE, VHB_SIDE, VHB_L0),
-        units=box_units(VHB_SIDE, VHB_SIDE, VHB_L0, "gauge length L0 = 80 mm and cross-section A0 = 22 mm^2 of the tests"))
+        units=box_units(VHB_SIDE, VHB_SIDE, VHB_L0, "gauge length L0 = 80 mm and cross-section A0 = 22 mm^2 of the tests",
+                        "D1 = 0.01 1/MPa (K = 200 MPa, K/mu about 1e4 for mu about 0.02 MPa) stands for incompressibility"))
     with open(os.path.join(folder, "base.inp"), "w") as f:
         f.write(text)
     extra = ("\n[heldout]\n# Relaxation records never given to tread diagnose: the harness runs base.inp and\n"
@@ -183,7 +191,7 @@ def hnbr():
     u = strain / 100.0 * HNBR_L0
     truth.write_amplitude(os.path.join(folder, "history_staircase.inp"), "PULL", t, u,
                           "HNBR 50 multi-step relaxation: measured extensometer strain x L0 = 15 mm (mm)")
-    # The deck's fixed increment is 20 s (1442 increments: diagnosis stays fast); a 5 s step
+    # The deck's fixed increment is 20 s (1443 increments: diagnosis stays fast); a 5 s step
     # then falls inside one increment, so the samples of the first 60 s after each step start
     # are not recorded (the model cannot resolve them at this increment).
     moving = np.abs(np.gradient(strain, t)) > 1e-3
@@ -209,11 +217,12 @@ def hnbr():
          ("S", "1.0", None), ("m", "4.0", None), ("A", "0.5", None), ("C", "-1.0", None), ("E", "0.01", None),
          ("hist", '"history_staircase.inp"', "loading (not fitted): measured history, increment (s), end (s)"),
          ("dt", "20.0", None),
-         ("t_end", "28840.0", None)],
+         ("t_end", "28860.0", None)],
         ["*HYPERELASTIC, NEO HOOKE", "<C10>, 1e-5", "*HYSTERESIS", "<S>, <A>, <m>, <C>, <E>"],
         ["*INCLUDE, INPUT=<hist>"], ["*STATIC, DIRECT", "<dt>, <t_end>"], "1.0",
         nodes=cube_deck.box_nodes(HNBR_SIDE, HNBR_SIDE, HNBR_L0),
-        units=box_units(HNBR_SIDE, HNBR_SIDE, HNBR_L0, "gauge length 15 mm and cross-section 170.41 mm^2 of the test"))
+        units=box_units(HNBR_SIDE, HNBR_SIDE, HNBR_L0, "gauge length 15 mm and cross-section 170.41 mm^2 of the test",
+                        "D1 = 1e-5 1/MPa (K/mu about 5e5) stands for incompressibility"))
     with open(os.path.join(folder, "base.inp"), "w") as f:
         f.write(text)
     write_case_toml(folder, "HNBR 50 relaxation staircase, Bergstrom-Boyce base: equilibrium hysteresis no candidate has",
