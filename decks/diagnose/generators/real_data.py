@@ -146,7 +146,7 @@ def vhb():
             os.path.join(folder, rec), t, [("RF3@TOP [N]", force), ("U3@TIP [mm]", u)],
             [f"VHB 4910 single-step relaxation, tests/data/real/vhb4910_zhao2025/relaxation/{name}.csv,",
              "held out: never given to tread diagnose; the test predicts it with diagnosed.inp."])
-        heldout.append(f'{rec},hist="{hist}",dt=0.1,t_end={math.ceil(t[-1] * 10) / 10!r}')
+        heldout.append(f'{rec},hist="{hist}",dt=0.2,t_end={round(math.ceil(t[-1] / 0.2 - 1e-9) * 0.2, 9)!r}')
         print(f"real_vhb4910/{rec}: {len(t)} rows (held out)")
     text = cube_deck.deck(
         "Diagnose case real_vhb4910: VHB 4910 load-unload loops at three rates, purely hyperelastic base",
