@@ -112,7 +112,7 @@ def hyperelastic_order():
         name="hyperelastic_order",
         linear_basis=[lambda l: 2 * (l - l ** -2)],
         verdict="hyperelastic-order",
-        heldout_drop=0.5,
+        heldout_drop=0.4,
         title="Diagnose case hyperelastic-order: strain stiffening shown only by the last, largest excursion",
         notes=[
             "Three triangle cycles to 60 % nominal strain, then one to 150 %, 0.1 mm/s, quasi-static.",
@@ -146,7 +146,7 @@ def hysteresis():
         name="hysteresis",
         linear_basis=[lambda l: 2 * (l - l ** -2)],
         verdict="hysteresis",
-        heldout_drop=0.5,
+        heldout_drop=0.15,
         title="Diagnose case hysteresis: a weak Bergstrom-Boyce network under the noise",
         notes=[
             "Sinusoidal tension-compression loops: 20 % and 40 % at 0.1 Hz, 40 % at 1 Hz, 2 cycles each.",
@@ -185,7 +185,7 @@ def viscoelastic():
         name="viscoelastic",
         linear_basis=[lambda l: 2 * (l - l ** -2)],
         verdict="viscoelastic",
-        heldout_drop=0.5,
+        heldout_drop=0.2,
         title="Diagnose case viscoelastic: relaxation seen only around the steps of two staircases",
         notes=[
             "Strain staircases 0 -> 20 -> 40 -> 60 -> 40 -> 20 -> 0 %, holds of 20 s, ramps of 1 s and 5 s.",
@@ -221,7 +221,7 @@ def mullins():
         name="mullins",
         linear_basis=[lambda l: 2 * (l - l ** -2)],
         verdict="mullins",
-        heldout_drop=0.5,
+        heldout_drop=0.3,
         title="Diagnose case mullins: the virgin loading paths are stiffer than the repeats",
         notes=[
             "Triangle cycles at 0.05 mm/s: three to 50 % nominal strain, then three to 100 %.",
@@ -257,7 +257,7 @@ def compliance():
         name="compliance",
         linear_basis=[lambda l: 2 * (l - l ** -2)],
         verdict="compliance",
-        heldout_drop=0.5,
+        heldout_drop=0.3,
         title="Diagnose case compliance: a machine spring in series, hidden by a softer modulus",
         notes=[
             "Triangle cycles of the crosshead at 0.05 mm/s between +50 % and -35 % nominal strain, twice.",
@@ -296,7 +296,7 @@ def damping():
     return Case(
         name="damping",
         verdict="damping",
-        heldout_drop=0.5,
+        heldout_drop=0.1,
         title="Diagnose case damping: a parallel dashpot masked by Bergstrom-Boyce loops",
         notes=[
             "Sinusoidal tension-compression loops at 20 % amplitude: 0.1, 1 and 5 Hz, 2 cycles each.",

@@ -26,6 +26,14 @@ def recording_arg(rec):
     return ",".join([rec.file] + [f"{k}={fmt(v)}" for k, v in rec.overrides.items()])
 
 
+DROP_NOTE = (
+    "# heldout_drop: the drop of the raw held-out NRMSE (noise included) when the systematic\n"
+    "# part of the base's residual is halved: with the effect at the noise level a drop by half\n"
+    "# of the raw NRMSE is impossible (see README.md). noise_nrmse: the recordings' noise, sigma\n"
+    "# over each recording's range, in the order of args.\n"
+)
+
+
 def write_case(case):
     folder = os.path.join(ROOT, case.name)
     os.makedirs(folder, exist_ok=True)
@@ -33,6 +41,7 @@ def write_case(case):
                           case.amplitude, case.step, case.magnitude)
     with open(os.path.join(folder, "base.inp"), "w") as f:
         f.write(text)
+    noise_nrmse = []
     for k, rec in enumerate(case.recordings):
         if rec.history:
             name, amp = rec.history
@@ -43,6 +52,7 @@ def write_case(case):
         t = rec.times()
         clean = case.truth(rec, t)
         noisy, sigma = truth.add_noise(clean, case.noise, case.seed + k)
+        noise_nrmse.append(sigma / float(np.max(noisy) - np.min(noisy)))
         cols = [("RF3@TOP [N]", noisy)]
         if not getattr(case, "force_only", False):
             cols.append(("U3@TIP [mm]", rec.program.u(t)))
@@ -59,7 +69,10 @@ def write_case(case):
         f.write("args = [" + ", ".join('"' + a.replace('"', '\\"') + '"' for a in args) + "]\n")
         f.write("\n[expect]\n")
         f.write(f'verdict = "{case.verdict}"\n')
+        if case.verdict != "none":
+            f.write(DROP_NOTE)
         f.write(f"heldout_drop = {case.heldout_drop}\n")
+        f.write("noise_nrmse = [" + ", ".join(f"{x:.4g}" for x in noise_nrmse) + "]\n")
 
 
 if __name__ == "__main__":
