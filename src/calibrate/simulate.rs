@@ -92,11 +92,15 @@ pub fn read_case(
         }
     }
     let mut d = Deck::read(deck, &ReadOptions { overrides: all });
-    for (slot, &v) in slots.iter().zip(values) {
-        if let Slot::Field(span) = slot {
-            write_field(&mut d, *span, v)?;
-        }
-    }
+    let fields: Vec<(Span, f64)> = slots
+        .iter()
+        .zip(values)
+        .filter_map(|(slot, &v)| match slot {
+            Slot::Field(span) => Some((*span, v)),
+            Slot::Parameter(_) => None,
+        })
+        .collect();
+    write_fields(&mut d, &fields)?;
     let (model, diags) = crate::keywords::decode::decode(&d);
     let mut errors = d.diagnostics.sorted();
     let decode_errors = diags.sorted();
@@ -111,36 +115,52 @@ pub fn read_case(
     Ok((d, model))
 }
 
-/// Replace the text of one data field (in memory) by a number.
-fn write_field(deck: &mut Deck, span: Span, value: f64) -> Result<(), String> {
-    let text = crate::deck::edit::format_value(value);
+/// Replace the text of data fields (in memory) by numbers. The edits of one line are made
+/// together, right to left on its raw text, so that several constants of one data line
+/// (`g1, k1, tau1`) can be free at once.
+fn write_fields(deck: &mut Deck, fields: &[(Span, f64)]) -> Result<(), String> {
+    let mut placed = vec![false; fields.len()];
     for block in &mut deck.blocks {
         for line in &mut block.data {
             let l = line.span;
-            if l.file == span.file && l.start <= span.start && span.end <= l.end {
-                let raw = deck.sources.text(l);
+            let mut edits: Vec<(Span, f64, usize)> = fields
+                .iter()
+                .enumerate()
+                .filter(|(_, (span, _))| {
+                    l.file == span.file && l.start <= span.start && span.end <= l.end
+                })
+                .map(|(k, &(span, v))| (span, v, k))
+                .collect();
+            if edits.is_empty() {
+                continue;
+            }
+            edits.sort_by_key(|(span, _, _)| std::cmp::Reverse(span.start));
+            let mut edited = deck.sources.text(l).to_string();
+            for &(span, value, k) in &edits {
                 let (a, b) = (
                     (span.start - l.start) as usize,
                     (span.end - l.start) as usize,
                 );
-                let edited = format!("{}{text}{}", &raw[..a], &raw[b..]);
-                let substituted =
-                    match crate::deck::parameter::substitute(&edited, &deck.parameters) {
-                        None => edited,
-                        Some(Ok(s)) => s,
-                        Some(Err(_)) => {
-                            return Err(
-                                "a parameter reference on the constant's line cannot be read"
-                                    .into(),
-                            )
-                        }
-                    };
-                line.substituted = Some(substituted.into_boxed_str());
-                return Ok(());
+                edited.replace_range(a..b, &crate::deck::edit::format_value(value));
+                placed[k] = true;
             }
+            let substituted = match crate::deck::parameter::substitute(&edited, &deck.parameters) {
+                None => edited,
+                Some(Ok(s)) => s,
+                Some(Err(_)) => {
+                    return Err(
+                        "a parameter reference on the constant's line cannot be read".into(),
+                    )
+                }
+            };
+            line.substituted = Some(substituted.into_boxed_str());
         }
     }
-    Err("the constant's data line is not in the deck".into())
+    if placed.iter().all(|&p| p) {
+        Ok(())
+    } else {
+        Err("the constant's data line is not in the deck".into())
+    }
 }
 
 impl DeckSimulator {

@@ -106,6 +106,20 @@ fn tangent_fd(
     c: &Matrix3<f64>,
     stress_of: impl Fn(&MaterialResponse) -> Matrix3<f64>,
 ) -> Result<Matrix6<f64>, String> {
+    tangent_fd_of(
+        |g| evaluate(material, g, TangentRequest::None),
+        c,
+        stress_of,
+    )
+}
+
+/// FD of dS/dE with the material evaluated by `evaluate` (a stateless law, or a law from a
+/// fixed start state).
+fn tangent_fd_of(
+    evaluate: impl Fn(&Matrix3<f64>) -> Result<MaterialResponse, String>,
+    c: &Matrix3<f64>,
+    stress_of: impl Fn(&MaterialResponse) -> Matrix3<f64>,
+) -> Result<Matrix6<f64>, String> {
     let h = step_for(c);
     let mut fd = Matrix6::zeros();
     for (column, &(k, l)) in VOIGT.iter().enumerate() {
@@ -121,7 +135,7 @@ fn tangent_fd(
             }
             let g = gradient_from_right_cauchy_green(&perturbed)
                 .ok_or("perturbed C is not positive definite")?;
-            Ok(stress_of(&evaluate(material, &g, TangentRequest::None)?))
+            Ok(stress_of(&evaluate(&g)?))
         };
         let derivative = five_point(stress_at, h)?;
         for (row, &(i, j)) in VOIGT.iter().enumerate() {
@@ -139,6 +153,55 @@ pub fn tangent_error(material: &dyn Material, f: &Matrix3<f64>) -> Result<f64, S
         .full_tangent()
         .ok_or("no tangent returned")?;
     let fd = tangent_fd(material, &c, MaterialResponse::full_stress)?;
+    Ok(relative_error(
+        (fd - exact).amax(),
+        exact.amax(),
+        floor_of(material),
+    ))
+}
+
+/// A material evaluated over one increment of length `dt` from the start state `s0` (the
+/// end state is discarded): for the tangent checks of laws with internal state.
+pub fn evaluate_from(
+    material: &dyn Material,
+    s0: &[f64],
+    dt: f64,
+    f: &Matrix3<f64>,
+    request: TangentRequest,
+) -> Result<MaterialResponse, String> {
+    let f0 = Matrix3::identity();
+    let input = MaterialInput {
+        f0: &f0,
+        f1: f,
+        dt,
+        time: dt,
+    };
+    let mut out = MaterialResponse::default();
+    let mut s1 = s0.to_vec();
+    match material.update(&input, s0, &mut s1, request, &mut out) {
+        Outcome::Converged => Ok(out),
+        Outcome::Unreliable { reason } | Outcome::Failed { reason } => Err(reason),
+    }
+}
+
+/// Max relative error of the full consistent tangent of one increment (start state `s0`,
+/// length `dt`, end deformation `f`) against FD of the full stress of the same increment.
+/// Valid for laws whose state and stress depend on F through C only.
+pub fn tangent_error_from_state(
+    material: &dyn Material,
+    s0: &[f64],
+    dt: f64,
+    f: &Matrix3<f64>,
+) -> Result<f64, String> {
+    let c = f.transpose() * f;
+    let exact = evaluate_from(material, s0, dt, f, TangentRequest::Consistent)?
+        .full_tangent()
+        .ok_or("no tangent returned")?;
+    let fd = tangent_fd_of(
+        |g| evaluate_from(material, s0, dt, g, TangentRequest::None),
+        &c,
+        MaterialResponse::full_stress,
+    )?;
     Ok(relative_error(
         (fd - exact).amax(),
         exact.amax(),

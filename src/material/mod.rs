@@ -211,5 +211,7 @@ pub mod homogeneous;
 pub mod hyperelastic;
 pub mod hysteresis;
 pub mod kinematics;
+pub mod mullins;
 pub mod registry;
 pub mod stability;
+pub mod viscoelastic;

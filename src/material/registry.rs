@@ -7,6 +7,8 @@ use super::hyperelastic::{
     StVenantKirchhoff,
 };
 use super::hysteresis::{BergstromBoyce, HysteresisConstants};
+use super::mullins::{Mullins, MullinsConstants};
+use super::viscoelastic::{PronyTerm, Viscoelastic};
 use super::Material;
 use crate::model::material::{self as deck, HyperelasticForm};
 
@@ -29,23 +31,49 @@ pub fn build(m: &deck::Material) -> Result<Box<dyn Material>, BuildError> {
         material: m.name.clone(),
         message,
     };
-    for (present, what) in [
-        (m.mullins.is_some(), "*MULLINS EFFECT"),
-        (m.viscoelastic.is_some(), "*VISCOELASTIC"),
+    if m.damping
+        .as_ref()
+        .is_some_and(|d| d.composite != 0.0 || d.structural != 0.0)
+    {
+        return Err(fail(
+            "*DAMPING, COMPOSITE= or STRUCTURAL= (mode-based and steady-state procedures) is read but not executed by the solver yet".into(),
+        ));
+    }
+    // Combinations: Abaqus refuses *MULLINS EFFECT with *HYSTERESIS; the others are not
+    // layered onto each other here yet.
+    for (together, what) in [
         (
-            m.damping
-                .as_ref()
-                .is_some_and(|d| d.composite != 0.0 || d.structural != 0.0),
-            "*DAMPING, COMPOSITE= or STRUCTURAL= (mode-based and steady-state procedures)",
+            m.mullins.is_some() && m.hysteresis.is_some(),
+            "*MULLINS EFFECT together with *HYSTERESIS is not allowed (as in Abaqus)",
+        ),
+        (
+            m.mullins.is_some() && m.viscoelastic.is_some(),
+            "*MULLINS EFFECT together with *VISCOELASTIC is not supported yet",
+        ),
+        (
+            m.viscoelastic.is_some() && m.hysteresis.is_some(),
+            "*VISCOELASTIC together with *HYSTERESIS is not supported yet",
         ),
     ] {
-        if present {
-            return Err(fail(format!(
-                "{what} is read but not executed by the solver yet"
-            )));
+        if together {
+            return Err(fail(what.into()));
         }
     }
     if let Some(h) = &m.hyperelastic {
+        if let Some(mullins) = &m.mullins {
+            let law = hyperelastic_law(&h.form).map_err(fail)?;
+            let constants = MullinsConstants {
+                r: mullins.r.value,
+                m: mullins.m.value,
+                beta: mullins.beta.value,
+            };
+            return Mullins::new(law, constants)
+                .map(|l| Box::new(l) as Box<dyn Material>)
+                .map_err(fail);
+        }
+        if let Some(viscoelastic) = &m.viscoelastic {
+            return viscoelastic_law(h, viscoelastic).map_err(fail);
+        }
         let Some(hysteresis) = &m.hysteresis else {
             return hyperelastic(&h.form).map_err(fail);
         };
@@ -69,12 +97,56 @@ pub fn build(m: &deck::Material) -> Result<Box<dyn Material>, BuildError> {
             .map(|l| Box::new(l) as Box<dyn Material>)
             .map_err(fail);
     }
+    if m.viscoelastic.is_some() {
+        return Err(fail(
+            "*VISCOELASTIC is executed with *HYPERELASTIC only; with *ELASTIC it is not supported yet".into(),
+        ));
+    }
     if let Some(e) = &m.elastic {
         return StVenantKirchhoff::new(e.youngs_modulus.value, e.poisson_ratio.value)
             .map(|l| Box::new(l) as Box<dyn Material>)
             .map_err(fail);
     }
     Err(fail("has no *ELASTIC or *HYPERELASTIC behaviour".into()))
+}
+
+/// `*VISCOELASTIC, TIME=PRONY` on a `*HYPERELASTIC` law. The law is the instantaneous
+/// response; with `MODULI=LONG TERM` (the Abaqus default) the deck constants are the
+/// long-term response, and the instantaneous isochoric part is theirs divided by
+/// g_∞ = 1 − Σ g_i.
+fn viscoelastic_law(
+    h: &deck::Hyperelastic,
+    v: &deck::Viscoelastic,
+) -> Result<Box<dyn Material>, String> {
+    if let Some(t) = v.terms.iter().find(|t| t.k.value != 0.0) {
+        return Err(format!(
+            "*VISCOELASTIC: volumetric relaxation ({} = {}) is not supported yet; give k_i = 0 (the bulk response stays elastic)",
+            t.k_name, t.k.value
+        ));
+    }
+    let terms: Vec<PronyTerm> = v
+        .terms
+        .iter()
+        .map(|t| PronyTerm {
+            shear_ratio: t.g.value,
+            relaxation_time: t.tau.value,
+        })
+        .collect();
+    let mut law = hyperelastic_law(&h.form)?;
+    if h.moduli == deck::Moduli::LongTerm {
+        let long_term = 1.0 - terms.iter().map(|t| t.shear_ratio).sum::<f64>();
+        if !(long_term > 0.0) {
+            return Err(format!(
+                "*VISCOELASTIC: the sum of g_i is {}, not below 1",
+                1.0 - long_term
+            ));
+        }
+        law = Box::new(ScaledIsochoric {
+            law,
+            factor: 1.0 / long_term,
+        });
+    }
+    Ok(Box::new(Viscoelastic::new(law, &terms)?))
 }
 
 fn values(c: &[deck::Constant]) -> Vec<f64> {
@@ -204,9 +276,54 @@ mod tests {
 
     #[test]
     fn behaviours_not_executed_yet_are_refused_by_name() {
+        let cases = [
+            (
+                "*MULLINS EFFECT\n2., 0.1, 0.5\n*HYSTERESIS\n1.6, 0.55, 4., -1., 0.01\n",
+                "*MULLINS EFFECT together with *HYSTERESIS",
+            ),
+            (
+                "*MULLINS EFFECT\n2., 0.1, 0.5\n*VISCOELASTIC, TIME=PRONY\n0.3, 0., 0.1\n",
+                "*MULLINS EFFECT together with *VISCOELASTIC",
+            ),
+            (
+                "*VISCOELASTIC, TIME=PRONY\n0.3, 0., 0.1\n*HYSTERESIS\n1.6, 0.55, 4., -1., 0.01\n",
+                "*VISCOELASTIC together with *HYSTERESIS",
+            ),
+            (
+                "*VISCOELASTIC, TIME=PRONY\n0.3, 0., 0.1\n0.2, 0.1, 1.\n",
+                "K2 = 0.1) is not supported yet",
+            ),
+        ];
+        for (options, message) in cases {
+            let m = material(&format!(
+                "*MATERIAL, NAME=R\n*HYPERELASTIC, NEO HOOKE\n0.5, 0.02\n{options}"
+            ));
+            let e = build(&m).unwrap_err();
+            assert!(e.message.contains(message), "{e}");
+        }
+    }
+
+    /// Requirement: *MULLINS EFFECT and *VISCOELASTIC build their laws; the viscoelastic
+    /// instantaneous shear modulus is the deck's with MODULI=INSTANTANEOUS and the deck's
+    /// divided by g_∞ = 1 − Σ g_i with the default MODULI=LONG TERM.
+    #[test]
+    fn mullins_and_viscoelastic_build() {
         let m = material("*MATERIAL, NAME=R\n*HYPERELASTIC, NEO HOOKE\n0.5, 0.02\n*MULLINS EFFECT\n2., 0.1, 0.5\n");
-        let e = build(&m).unwrap_err();
-        assert!(e.message.contains("*MULLINS EFFECT"), "{e}");
+        let law = build(&m).unwrap();
+        assert_eq!(law.name(), "MULLINS EFFECT");
+        assert!((law.initial_moduli().0 - 1.0).abs() < 1e-12);
+        let prony = "*VISCOELASTIC, TIME=PRONY\n0.3, 0., 0.1\n0.2, 0., 1.\n";
+        let long = material(&format!(
+            "*MATERIAL, NAME=R\n*HYPERELASTIC, NEO HOOKE\n0.5, 0.02\n{prony}"
+        ));
+        let law = build(&long).unwrap();
+        assert_eq!(law.name(), "VISCOELASTIC");
+        assert!((law.initial_moduli().0 - 2.0).abs() < 1e-12);
+        assert!((law.initial_moduli().1 - 100.0).abs() < 1e-9);
+        let instantaneous = material(&format!(
+            "*MATERIAL, NAME=R\n*HYPERELASTIC, NEO HOOKE, MODULI=INSTANTANEOUS\n0.5, 0.02\n{prony}"
+        ));
+        assert!((build(&instantaneous).unwrap().initial_moduli().0 - 1.0).abs() < 1e-12);
     }
 
     /// Requirement: *HYSTERESIS builds the two-network law; with MODULI=INSTANTANEOUS the
