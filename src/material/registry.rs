@@ -135,7 +135,7 @@ fn viscoelastic_law(
     let mut law = hyperelastic_law(&h.form)?;
     if h.moduli == deck::Moduli::LongTerm {
         let long_term = 1.0 - terms.iter().map(|t| t.shear_ratio).sum::<f64>();
-        if !(long_term > 0.0) {
+        if long_term.is_nan() || long_term <= 0.0 {
             return Err(format!(
                 "*VISCOELASTIC: the sum of g_i is {}, not below 1",
                 1.0 - long_term

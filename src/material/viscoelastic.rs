@@ -125,7 +125,7 @@ impl Viscoelastic {
             return Err("*VISCOELASTIC needs a *HYPERELASTIC law".into());
         }
         let shear_modulus = law.initial_shear_modulus();
-        if !(shear_modulus > 0.0) {
+        if shear_modulus.is_nan() || shear_modulus <= 0.0 {
             return Err("*VISCOELASTIC needs a law with a positive initial shear modulus".into());
         }
         Ok(Viscoelastic {
