@@ -19,7 +19,7 @@ use crate::model::step::StepAmplitude;
 
 /// How a value moves from `start` to `target` over the step.
 #[derive(Clone, Copy, Debug)]
-struct Variation<'a> {
+pub struct Variation<'a> {
     start: f64,
     target: f64,
     amplitude: Option<&'a Amplitude>,
@@ -27,7 +27,12 @@ struct Variation<'a> {
 }
 
 impl Variation<'_> {
-    fn at(&self, step_time: f64, period: f64, step_start_total: f64) -> f64 {
+    /// True when an amplitude gives the time dependence.
+    pub fn has_amplitude(&self) -> bool {
+        self.amplitude.is_some()
+    }
+
+    pub fn at(&self, step_time: f64, period: f64, step_start_total: f64) -> f64 {
         match self.amplitude {
             Some(a) => {
                 let t = match a.time {
@@ -64,6 +69,19 @@ pub struct PrescribedDof<'a> {
     variation: Variation<'a>,
     /// The `*BOUNDARY` data line.
     pub origin: Span,
+    /// A reference or tied node of a prescribed rigid body: the value is the body's motion
+    /// (`analysis::rigid_body`), not `variation`.
+    pub rigid: Option<RigidDof>,
+}
+
+/// A dof that follows a prescribed rigid body.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct RigidDof {
+    /// Index into [`StepLoading::rigid_motions`].
+    pub motion: usize,
+    /// Index into the body's tied nodes (None: the reference node).
+    pub tied: Option<u32>,
+    pub component: u8,
 }
 
 #[derive(Clone, Copy, Debug)]
@@ -99,6 +117,11 @@ pub struct StepLoading<'a> {
     /// Pressure of each fluid cavity given by `*BOUNDARY` on dof 8 of its reference node
     /// (None: the cavity is closed in this step).
     cavity_pressures: Vec<Option<Variation<'a>>>,
+    /// Rigid bodies whose reference node has all six dofs prescribed (their tied nodes are
+    /// in `prescribed`).
+    pub rigid_motions: Vec<super::rigid_body::BodyMotion<'a>>,
+    /// Rigid bodies with no dof prescribed (explicit steps: free motion).
+    pub free_bodies: Vec<usize>,
 }
 
 fn amplitude<'m>(system: &System<'m>, r: Option<&AmplitudeRef>) -> Option<&'m Amplitude> {
@@ -175,6 +198,8 @@ impl<'m> StepLoading<'m> {
         let mut warned = std::collections::HashSet::new();
         let mut cavity_pressures: Vec<Option<Variation<'m>>> =
             vec![None; system.cavities.list.len()];
+        type Drive<'b> = Option<(&'b crate::model::load::Boundary, bool)>;
+        let mut rigid_drives: Vec<[Drive<'m>; 6]> = vec![[None; 6]; system.rigid.bodies.len()];
         for active in history.effective_boundaries(step) {
             let bc = active.condition;
             let cavity = mesh
@@ -218,6 +243,37 @@ impl<'m> StepLoading<'m> {
                     .with_help("prescribe the pressure at the REF NODE= of the *FLUID CAVITY"),
                 );
                 continue;
+            }
+            // Rigid bodies (analysis::rigid_body): dofs 1-6 of a reference node drive its
+            // body; a tied node takes no condition of its own.
+            if !system.rigid.is_empty() {
+                let nodes = mesh.nodes_of(active.target);
+                if let Some((n, b)) = nodes
+                    .iter()
+                    .find_map(|&n| system.rigid.body_of_tied(n).map(|b| (n, b)))
+                {
+                    if warned.insert(bc.origin) {
+                        errors.push(super::rigid_body::tied_boundary_error(
+                            model,
+                            n,
+                            bc.origin,
+                            &system.rigid.bodies[b],
+                        ));
+                    }
+                    continue;
+                }
+                if let Some(b) = nodes.iter().find_map(|&n| system.rigid.by_ref_node(n)) {
+                    if nodes.len() > 1 || active.dof > 6 {
+                        errors.push(not_supported(
+                            "a *BOUNDARY on a rigid-body reference node together with other nodes, or on a dof above 6",
+                            bc.origin,
+                        ));
+                    } else {
+                        rigid_drives[b][active.dof as usize - 1] =
+                            Some((bc, active.defined_in != Some(step)));
+                    }
+                    continue;
+                }
             }
             if active.dof > 3 {
                 if warned.insert(bc.origin) {
@@ -295,7 +351,130 @@ impl<'m> StepLoading<'m> {
                         kind: bc.kind,
                         variation,
                         origin: bc.origin,
+                        rigid: None,
                     }),
+                }
+            }
+        }
+        // Rigid bodies: all six dofs given (prescribed motion) or none (free, explicit only).
+        let mut rigid_motions = Vec::new();
+        let mut free_bodies = Vec::new();
+        let explicit = matches!(
+            this.procedure.as_ref(),
+            Some(crate::model::step::Procedure::ExplicitDynamic(_))
+        );
+        for (b, drives) in rigid_drives.iter().enumerate() {
+            let body = &system.rigid.bodies[b];
+            let given = drives.iter().filter(|d| d.is_some()).count();
+            let label = mesh.nodes.labels[body.ref_node as usize];
+            if given == 0 && explicit {
+                free_bodies.push(b);
+                continue;
+            }
+            if given < 6 {
+                errors.push(
+                    Diagnostic::error(
+                        "tread::run::not_supported",
+                        format!(
+                            "not supported yet: {} of the six dofs of rigid-body reference node {label} are free in step {}",
+                            6 - given,
+                            step + 1
+                        ),
+                    )
+                    .with_label(body.origin, "this rigid body")
+                    .with_help(if explicit {
+                        "prescribe all of dofs 1-6 of the reference node, or none (a free body)"
+                    } else {
+                        "an implicit step moves a rigid body by its prescribed motion: give dofs 1-6 of the reference node a *BOUNDARY each (free bodies run in *DYNAMIC, EXPLICIT)"
+                    }),
+                );
+                continue;
+            }
+            let mut dofs = Vec::with_capacity(6);
+            let mut origin = body.origin;
+            for (k, drive) in drives.iter().enumerate() {
+                let Some((bc, carried)) = *drive else {
+                    continue;
+                };
+                origin = bc.origin;
+                let start = if k < 3 {
+                    u_start[body.ref_node as usize][k]
+                } else {
+                    system.rigid.results[b].rotation[k - 3]
+                };
+                let rate = bc.kind != BoundaryKind::Displacement;
+                if bc.kind == BoundaryKind::Acceleration {
+                    errors.push(not_supported(
+                        "TYPE=ACCELERATION on a rigid-body reference node",
+                        bc.origin,
+                    ));
+                    continue;
+                }
+                let target = if bc.fixed && !rate {
+                    start
+                } else if bc.fixed {
+                    0.0
+                } else {
+                    bc.magnitude
+                };
+                let variation = Variation {
+                    start: if rate { target } else { start },
+                    target,
+                    amplitude: if bc.fixed {
+                        None
+                    } else {
+                        amplitude(system, bc.amplitude.as_ref())
+                    },
+                    default: if carried && bc.amplitude.is_none() {
+                        StepAmplitude::Step
+                    } else {
+                        default
+                    },
+                };
+                dofs.push(if rate {
+                    super::rigid_body::DofDrive::Rate {
+                        rate: variation,
+                        start,
+                    }
+                } else {
+                    super::rigid_body::DofDrive::Value(variation)
+                });
+            }
+            let Ok(dofs) = <[super::rigid_body::DofDrive<'m>; 6]>::try_from(dofs) else {
+                continue;
+            };
+            let motion = rigid_motions.len();
+            rigid_motions.push(super::rigid_body::BodyMotion::new(
+                b,
+                body.arms.clone(),
+                dofs,
+                period,
+                step_start_total,
+            ));
+            let nodes = std::iter::once((body.ref_node, None)).chain(
+                body.tied
+                    .iter()
+                    .enumerate()
+                    .map(|(i, &n)| (n, Some(i as u32))),
+            );
+            for (node, tied) in nodes {
+                for component in 0..3u8 {
+                    prescribed.push(PrescribedDof {
+                        dof: 3 * node as usize + component as usize,
+                        kind: BoundaryKind::Displacement,
+                        variation: Variation {
+                            start: 0.0,
+                            target: 0.0,
+                            amplitude: None,
+                            default,
+                        },
+                        origin,
+                        rigid: Some(RigidDof {
+                            motion,
+                            tied,
+                            component,
+                        }),
+                    });
                 }
             }
         }
@@ -522,6 +701,8 @@ impl<'m> StepLoading<'m> {
             pressures,
             bodies,
             cavity_pressures,
+            rigid_motions,
+            free_bodies,
         })
     }
 
@@ -560,8 +741,86 @@ impl<'m> StepLoading<'m> {
 
     /// The prescribed quantity (displacement, velocity or acceleration) of `p` at `step_time`.
     pub fn value(&self, p: &PrescribedDof<'_>, step_time: f64) -> f64 {
+        if let Some(r) = p.rigid {
+            return self.rigid_motions[r.motion].displacement(
+                r.tied,
+                r.component as usize,
+                step_time,
+            );
+        }
         p.variation
             .at(step_time, self.period, self.step_start_total)
+    }
+
+    /// The velocity each dof starts the step with: prescribed velocities, and the rigid
+    /// velocity v_ref + ω × (x_i − x_ref) of the nodes of prescribed rigid bodies.
+    pub fn start_velocities(&self) -> Vec<(usize, f64)> {
+        let mut out: Vec<(usize, f64)> = self
+            .prescribed_rates(0.0)
+            .filter(|p| p.1 == BoundaryKind::Velocity)
+            .map(|p| (p.0, p.2))
+            .collect();
+        for p in &self.prescribed {
+            let Some(r) = p.rigid else { continue };
+            let motion = &self.rigid_motions[r.motion];
+            let k = r.component as usize;
+            let mut v = motion.dof_rate(k, 0.0);
+            if let Some(i) = r.tied {
+                let pose = motion.pose(0.0);
+                let arm = super::rigid_body::mat_vec(&pose.rotation, motion.arms[i as usize]);
+                let omega = [3, 4, 5].map(|j| motion.dof_rate(j, 0.0));
+                v += super::rigid_body::cross(omega, arm)[k];
+            }
+            out.push((p.dof, v));
+        }
+        out
+    }
+
+    /// The acceleration of the nodes of prescribed rigid bodies at the start of the step,
+    /// a_i = a_ref + α × r_i + ω × (ω × r_i) with r_i = R (X_i − X_ref) (rates of the
+    /// reference dofs differentiated by central differences).
+    pub fn rigid_start_accelerations(&self) -> Vec<(usize, f64)> {
+        let mut out = Vec::new();
+        for p in &self.prescribed {
+            let Some(r) = p.rigid else { continue };
+            let motion = &self.rigid_motions[r.motion];
+            let h = 1e-6 * self.period.max(1e-12);
+            let rate_derivative = |k: usize| (motion.dof_rate(k, h) - motion.dof_rate(k, 0.0)) / h;
+            let k = r.component as usize;
+            let mut a = rate_derivative(k);
+            if let Some(i) = r.tied {
+                let pose = motion.pose(0.0);
+                let arm = super::rigid_body::mat_vec(&pose.rotation, motion.arms[i as usize]);
+                let omega = [3, 4, 5].map(|j| motion.dof_rate(j, 0.0));
+                let alpha = [3, 4, 5].map(rate_derivative);
+                let centripetal =
+                    super::rigid_body::cross(omega, super::rigid_body::cross(omega, arm));
+                a += super::rigid_body::cross(alpha, arm)[k] + centripetal[k];
+            }
+            out.push((p.dof, a));
+        }
+        out
+    }
+
+    /// Record the rigid bodies at step time `step_time`: rotation (UR), angular velocity
+    /// (VR), and the tied nodes' reactions moved to the reference node (RF, RM).
+    pub fn record_rigid_bodies(
+        &self,
+        system: &mut System<'_>,
+        step_time: f64,
+        u: &[[f64; 3]],
+        reactions: &mut [f64],
+    ) {
+        if system.rigid.is_empty() {
+            return;
+        }
+        for motion in &self.rigid_motions {
+            let r = &mut system.rigid.results[motion.body];
+            r.rotation = motion.pose(step_time).rotation_vector;
+            r.angular_velocity = [3, 4, 5].map(|k| motion.dof_rate(k, step_time));
+        }
+        let model = system.model;
+        system.rigid.gather_reactions(model, u, reactions);
     }
 
     /// External nodal forces (CLOAD, body forces) at `step_time` into `out` (length

@@ -1,11 +1,12 @@
 //! From element dof lists to global matrices: the sparsity pattern with per-element scatter
 //! maps ([`sparsity`]) and the parallel assembly through them ([`assembly`]); loads ([`loading`]), the lumped mass ([`mass`]) and the initial velocities of dynamic steps ([`initial`]); rebar cords as assembly entries on their
-//! host elements ([`rebar`]).
+//! host elements ([`rebar`]); rigid bodies on reference nodes ([`rigid_body`]).
 
 pub mod assembly;
 pub mod initial;
 pub mod loading;
 pub mod mass;
 pub mod rebar;
+pub mod rigid_body;
 pub mod sparsity;
 pub mod system;

@@ -157,6 +157,10 @@ pub struct System<'m> {
     /// Contact with rigid surfaces (`crate::contact`): its slave × reference-node entries
     /// follow the springs in the assembly plan.
     pub contact: Option<crate::contact::ContactSet>,
+    /// `*RIGID BODY, TIE NSET / PIN NSET` bodies (`analysis::rigid_body`); their motion
+    /// enters the steps as prescribed dofs (`analysis::loading`) or, in explicit steps, as
+    /// free-body dynamics.
+    pub rigid: super::rigid_body::RigidBodies,
 }
 
 /// An element failure during assembly, with the element's model index.
@@ -248,8 +252,19 @@ impl<'m> System<'m> {
             .filter_map(|p| p.elset_ix)
             .flat_map(|s| mesh.elsets.sets[s].members.iter().copied())
             .collect();
+        let rigid = match super::rigid_body::RigidBodies::build(model) {
+            Ok(r) => r,
+            Err(d) => {
+                diagnostics.extend(d);
+                Default::default()
+            }
+        };
         for e in 0..mesh.elements.len() as ElemIx {
             let ty = mesh.elements.types[e as usize];
+            // *ROTARY INERTIA on a rigid-body reference node belongs to the body.
+            if rigid.owns_rotary_element(model, e) {
+                continue;
+            }
             let origin = mesh.elements.origin[e as usize];
             let label = mesh.elements.labels[e as usize];
             if ty.family() == Family::Fluid && fluid_facets.contains(&e) {
@@ -613,6 +628,7 @@ impl<'m> System<'m> {
             elimination_correction: vec![0.0; dof_count],
             cavities,
             contact,
+            rigid,
         })
     }
 

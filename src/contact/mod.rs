@@ -789,16 +789,14 @@ fn hrz_areas(shape: FacetShape, x: &[[f64; 3]]) -> Vec<f64> {
 fn unsupported_rigid_bodies(model: &Model) -> Vec<Diagnostic> {
     let mut out = Vec::new();
     for body in &model.constraints.rigid_bodies {
-        let help = "part 3 of the rigid-body work (discrete rigid bodies, tied rims, rotations) is not in this version; an analytical surface with REF NODE= runs";
+        let help = "discrete rigid bodies (ELSET=) are not in this version; an analytical surface with REF NODE= and TIE NSET / PIN NSET bodies run";
+        // TIE NSET / PIN NSET bodies are `analysis::rigid_body`'s (it reports their errors).
+        if body.tie_nset.is_some() || body.pin_nset.is_some() {
+            continue;
+        }
         if body.elset.is_some() {
             out.push(not_supported(
                 "*RIGID BODY, ELSET (discrete rigid elements)",
-                body.origin,
-                help,
-            ));
-        } else if body.tie_nset.is_some() || body.pin_nset.is_some() {
-            out.push(not_supported(
-                "*RIGID BODY, TIE NSET / PIN NSET",
                 body.origin,
                 help,
             ));

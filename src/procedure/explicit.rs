@@ -388,11 +388,10 @@ pub fn run_step(
         state.velocity.clone()
     };
     let mut v_half: Vec<f64> = initial_velocity.as_flattened().to_vec();
-    // A prescribed velocity holds from the start of the step.
-    for (dof, kind, value) in loading.prescribed_rates(0.0) {
-        if kind == BoundaryKind::Velocity {
-            v_half[dof] = value;
-        }
+    // A prescribed velocity holds from the start of the step (and the nodes of a
+    // prescribed rigid body move at its rigid velocity).
+    for (dof, value) in loading.start_velocities() {
+        v_half[dof] = value;
     }
     let mut velocity = v_half.clone();
     let mut acceleration = vec![0.0; n_dof];
@@ -406,6 +405,19 @@ pub fn run_step(
         prescribed[p.dof] = true;
     }
     let mut prescribed_next = vec![0.0; loading.prescribed.len()];
+    // Free rigid bodies (analysis::rigid_body): their dofs move with the body.
+    let mut free = match crate::analysis::rigid_body::FreeBodies::start(
+        &mut system.rigid,
+        model,
+        &loading.free_bodies,
+        &u,
+        &v_half,
+        &mass.scaled,
+    ) {
+        Ok(f) => f,
+        Err(d) => return Err(fail(d, stats)),
+    };
+    free.mark(&mut prescribed);
     let has_pressures = !loading.pressures(0.0).is_empty();
 
     let evaluate = |forces: &mut InternalForces,
@@ -480,6 +492,7 @@ pub fn run_step(
     for p in &loading.prescribed {
         prescribed_dofs[p.dof] = true;
     }
+    free.mark(&mut prescribed_dofs);
     if let Some(c) = system.contact.as_mut() {
         summary.strain_energy += c.add_explicit(&model.mesh.nodes.coords, &u, &u, &mut internal);
         summary.stable_increment = summary
@@ -672,6 +685,19 @@ pub fn run_step(
             acceleration[dof] = (v - v_half[dof]) / average;
             *next = value;
         }
+        if !free.is_empty() && !last {
+            free.advance(
+                &mut system.rigid,
+                model,
+                (&external, &internal),
+                dt_previous,
+                dt_next,
+            );
+            for &(dof, value) in &free.next {
+                let v = (value - u[dof / 3][dof % 3]) / dt_next;
+                acceleration[dof] = (v - v_half[dof]) / average;
+            }
+        }
         let m = &mass.scaled;
         for dof in 0..n_dof {
             if !prescribed[dof] {
@@ -726,7 +752,8 @@ pub fn run_step(
         let due = recorder.due(increment, time, last);
         let status = increment.is_multiple_of(status_every) || last;
         if due.any() || status {
-            let kinetic = 0.5 * velocity.iter().zip(m).map(|(v, m)| m * v * v).sum::<f64>();
+            let kinetic = 0.5 * velocity.iter().zip(m).map(|(v, m)| m * v * v).sum::<f64>()
+                + free.rotary_energy(&system.rigid);
             let allse = summary.strain_energy;
             let allae = summary.artificial_energy;
             let allie = allse + allae + creep;
@@ -778,6 +805,7 @@ pub fn run_step(
                 fill_vectors(&mut state.velocity, &velocity);
                 fill_vectors(&mut state.acceleration, &acceleration);
                 state.residual.clone_from(&reaction);
+                loading.record_rigid_bodies(system, time, &u, &mut state.residual);
                 state.concentrated.clone_from(&concentrated);
                 state.work_force.clone_from(&work_force);
                 state.printed_force.clone_from(&work_force);
@@ -826,6 +854,10 @@ pub fn run_step(
             for (p, &value) in loading.prescribed.iter().zip(&prescribed_next) {
                 v_half[p.dof] = (value - u_previous[p.dof / 3][p.dof % 3]) / dt_next;
                 flat[p.dof] = value;
+            }
+            for &(dof, value) in &free.next {
+                v_half[dof] = (value - u_previous[dof / 3][dof % 3]) / dt_next;
+                flat[dof] = value;
             }
         }
         time = if dt_next == remaining {

@@ -45,6 +45,16 @@ struct CavitySeries {
     region: Region,
 }
 
+/// A rigid-body history series (`analysis::rigid_body`): UR, VR or RM component of the
+/// body of a reference node.
+#[derive(Clone, Debug)]
+struct RigidSeries {
+    variable: String,
+    body: usize,
+    component: usize,
+    region: Region,
+}
+
 #[derive(Clone, Debug)]
 enum Region {
     Set(String),
@@ -157,6 +167,8 @@ struct StepPlan {
     history: Vec<HistorySeries>,
     /// PCAV and CVOL of fluid cavities (reference-node history output).
     cavity_history: Vec<CavitySeries>,
+    /// UR, VR, RM of rigid-body reference nodes.
+    rigid_history: Vec<RigidSeries>,
     energies: bool,
     history_frequency: Schedule,
     prints: Vec<PrintRequest>,
@@ -435,6 +447,50 @@ impl Recorder {
                                 continue;
                             }
                             let base = name.trim_end_matches(|c: char| c.is_ascii_digit());
+                            // Rotational dofs 4-6 of rigid-body reference nodes.
+                            if let Some(rigid) = ["UR", "VR", "RM"]
+                                .into_iter()
+                                .find(|v| v.eq_ignore_ascii_case(base))
+                            {
+                                let components: Vec<usize> =
+                                    match name[base.len()..].parse::<usize>() {
+                                        Ok(c @ 1..=3) => vec![c - 1],
+                                        Ok(_) => {
+                                            warnings.push(unsupported_output(name, variable.span));
+                                            continue;
+                                        }
+                                        Err(_) => vec![0, 1, 2],
+                                    };
+                                let bodies: Vec<(usize, u32)> = s
+                                    .members
+                                    .iter()
+                                    .filter_map(|&n| system.rigid.by_ref_node(n).map(|b| (b, n)))
+                                    .collect();
+                                if bodies.is_empty() {
+                                    warnings.push(
+                                        Diagnostic::warning(
+                                            "tread::run::output_not_supported",
+                                            format!("{rigid} is output at a rigid-body reference node (solid nodes have no rotations); set {} holds none, so it is not written", s.name),
+                                        )
+                                        .with_label(variable.span, "this variable"),
+                                    );
+                                }
+                                for (body, node) in bodies {
+                                    for &component in &components {
+                                        plan.rigid_history.push(RigidSeries {
+                                            variable: format!("{rigid}{}", component + 1),
+                                            body,
+                                            component,
+                                            region: if s.members.len() == 1 {
+                                                Region::Set(s.name.clone())
+                                            } else {
+                                                Region::Node(mesh.nodes.labels[node as usize])
+                                            },
+                                        });
+                                    }
+                                }
+                                continue;
+                            }
                             let Some(kind) = NodalVariable::from_name(base) else {
                                 warnings.push(unsupported_output(name, variable.span));
                                 continue;
@@ -740,6 +796,25 @@ impl Recorder {
                 };
                 odb.write_history(&HistoryRecord::Value {
                     variable: series.variable,
+                    region,
+                    total_time,
+                    value,
+                })
+                .map_err(err)?;
+            }
+            for series in &plan.rigid_history {
+                let results = &system.rigid.results[series.body];
+                let value = match series.variable.as_bytes()[0] {
+                    b'U' => results.rotation,
+                    b'V' => results.angular_velocity,
+                    _ => results.moment,
+                }[series.component];
+                let region = match &series.region {
+                    Region::Set(name) => HistoryRegion::Set(name),
+                    Region::Node(label) => HistoryRegion::Node(*label),
+                };
+                odb.write_history(&HistoryRecord::Value {
+                    variable: &series.variable,
                     region,
                     total_time,
                     value,

@@ -713,6 +713,7 @@ fn attempt_increment(
                     reactions[dof] = 0.0;
                 }
             }
+            loading.record_rigid_bodies(system, t_new, &u, &mut reactions);
             if let Some(reason) = evaluation.unreliable {
                 return Err(AttemptFailure::Recoverable(reason));
             }
@@ -907,11 +908,10 @@ fn start_dynamic_step(
             &state.velocity,
         );
     }
-    // A prescribed velocity holds from the start of the step: the dof starts at it.
-    for (dof, kind, value) in loading.prescribed_rates(0.0) {
-        if kind == BoundaryKind::Velocity {
-            state.velocity[dof / 3][dof % 3] = value;
-        }
+    // A prescribed velocity holds from the start of the step: the dof starts at it (and
+    // the nodes of a prescribed rigid body at its rigid velocity).
+    for (dof, value) in loading.start_velocities() {
+        state.velocity[dof / 3][dof % 3] = value;
     }
     state.kinetic_energy = crate::analysis::mass::kinetic_energy(
         state.mass.as_deref().unwrap_or(&[]),
@@ -984,6 +984,9 @@ fn start_dynamic_step(
         if kind == BoundaryKind::Acceleration {
             state.acceleration[dof / 3][dof % 3] = value;
         }
+    }
+    for (dof, value) in loading.rigid_start_accelerations() {
+        state.acceleration[dof / 3][dof % 3] = value;
     }
     state.equilibrium_residual = residual;
     state.damping_force = if damped {

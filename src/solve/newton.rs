@@ -73,6 +73,12 @@ impl Controls {
         if !(n.residual_max.is_finite()) {
             return false;
         }
+        // A correction at round-off of the increment: the displacements have converged
+        // even where every force is round-off and q̃ with it (a rigid-body motion of the
+        // whole model), so the residual test has no scale.
+        if n.correction_max <= 1e-12 * n.increment_max {
+            return true;
+        }
         if n.force_scale <= f64::MIN_POSITIVE {
             // Zero-flux problem: only the corrections can tell.
             return n.correction_max <= self.correction_ratio * n.increment_max

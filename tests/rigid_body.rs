@@ -1,0 +1,423 @@
+//! Rigid bodies on reference nodes with finite rotations (issue 7, part 3): `*RIGID BODY,
+//! REF NODE=, TIE NSET=` driven on dofs 1-6 in `*STATIC`, `*DYNAMIC` and `*DYNAMIC,
+//! EXPLICIT`; free bodies with `*MASS` and `*ROTARY INERTIA` in explicit steps. Decks are
+//! written here, run through the library, and read back from the ODB (fields S and U; history
+//! U, UR, VR, RF, RM and energies).
+
+use tread::output::{ElementVariable, NodalVariable, Odb};
+mod common;
+use common::run_text;
+use tread::procedure::{RunFailure, RunSummary};
+
+fn ok(result: Result<RunSummary, Box<RunFailure>>) -> RunSummary {
+    match result {
+        Ok(s) => s,
+        Err(f) => panic!(
+            "run failed: {:?}",
+            f.diagnostics
+                .iter()
+                .map(|d| format!("{}: {} {:?}", d.code, d.message, d.help))
+                .collect::<Vec<_>>()
+        ),
+    }
+}
+
+fn failed(result: Result<RunSummary, Box<RunFailure>>) -> Vec<String> {
+    match result {
+        Ok(_) => panic!("the run should have been refused"),
+        Err(f) => f
+            .diagnostics
+            .iter()
+            .map(|d| format!("{}: {}", d.code, d.message))
+            .collect(),
+    }
+}
+
+/// A C3D8 block of n × n × m elements on [0, a]² × [0, l] (node label 1 + i + (n+1)(j +
+/// (n+1) k)), node sets ALL, BOTTOM (z = 0), TOP (z = l).
+fn block(n: usize, m: usize, a: f64, l: f64, element: &str) -> String {
+    let id = |i: usize, j: usize, k: usize| 1 + i + (n + 1) * (j + (n + 1) * k);
+    let mut s = String::from("*NODE, NSET=ALL\n");
+    for k in 0..=m {
+        for j in 0..=n {
+            for i in 0..=n {
+                s += &format!(
+                    "{}, {}, {}, {}\n",
+                    id(i, j, k),
+                    a * i as f64 / n as f64,
+                    a * j as f64 / n as f64,
+                    l * k as f64 / m as f64
+                );
+            }
+        }
+    }
+    s += &format!("*ELEMENT, TYPE={element}, ELSET=EALL\n");
+    let mut e = 1;
+    for k in 0..m {
+        for j in 0..n {
+            for i in 0..n {
+                s += &format!(
+                    "{e}, {}, {}, {}, {}, {}, {}, {}, {}\n",
+                    id(i, j, k),
+                    id(i + 1, j, k),
+                    id(i + 1, j + 1, k),
+                    id(i, j + 1, k),
+                    id(i, j, k + 1),
+                    id(i + 1, j, k + 1),
+                    id(i + 1, j + 1, k + 1),
+                    id(i, j + 1, k + 1)
+                );
+                e += 1;
+            }
+        }
+    }
+    for (name, k) in [("BOTTOM", 0), ("TOP", m)] {
+        s += &format!("*NSET, NSET={name}\n");
+        for j in 0..=n {
+            for i in 0..=n {
+                s += &format!("{},\n", id(i, j, k));
+            }
+        }
+    }
+    s
+}
+
+/// Neo-Hooke, μ = 1 (C10 = 0.5), K = 2.1667 (ν = 0.3), density 1.
+const RUBBER: &str = "*MATERIAL, NAME=RUBBER\n*HYPERELASTIC, NEO HOOKE\n0.5, 0.923076923\n*DENSITY\n1.\n*SOLID SECTION, ELSET=EALL, MATERIAL=RUBBER\n";
+
+/// Requirement (objectivity of the rigid-body kinematics): a rubber block whose top face is
+/// tied to a reference node off the block, turned by UR3 = 90° about it in a static NLGEOM
+/// step (everything else free), moves rigidly: every node lands on its rotated position
+/// within 1e-10 and the stress stays below 1e-8 μ.
+#[test]
+fn quarter_turn_of_a_tied_block_is_stress_free() {
+    let half_pi = std::f64::consts::FRAC_PI_2;
+    let deck = format!(
+        "{}{RUBBER}*NODE, NSET=HUB\n10000, 0.3, 0.6, 1.5\n\
+         *RIGID BODY, REF NODE=10000, TIE NSET=TOP\n\
+         *STEP, NLGEOM\n*STATIC\n0.1, 1.\n\
+         *BOUNDARY\nHUB, 1, 5\nHUB, 6, 6, {half_pi}\n\
+         *OUTPUT, FIELD\n*NODE OUTPUT\nU\n*ELEMENT OUTPUT\nS\n\
+         *OUTPUT, HISTORY\n*NODE OUTPUT, NSET=HUB\nUR3, RM3, RF1\n*END STEP\n",
+        block(3, 3, 1.0, 1.0, "C3D8H")
+    );
+    let (_dir, result) = run_text("quarter", &deck);
+    let summary = ok(result);
+    let odb = Odb::open(&summary.odb).unwrap();
+    let step = &odb.step_names().unwrap()[0];
+    let last = odb.frames(step).unwrap().len() - 1;
+    let u = odb.nodal_field(step, NodalVariable::U, last).unwrap();
+    let model = odb.model().unwrap();
+    let (c, s) = (half_pi.cos(), half_pi.sin());
+    let mut worst = 0.0f64;
+    for (x0, un) in model.coordinates.iter().zip(&u) {
+        let (dx, dy) = (x0[0] - 0.3, x0[1] - 0.6);
+        let expected = [0.3 + c * dx - s * dy, 0.6 + s * dx + c * dy, x0[2]];
+        for i in 0..3 {
+            worst = worst.max((x0[i] + un[i] - expected[i]).abs());
+        }
+    }
+    let stress = odb.element_field(step, ElementVariable::S, last).unwrap();
+    let s_max = stress
+        .values
+        .iter()
+        .filter(|v| v.is_finite())
+        .fold(0.0f64, |m, v| m.max(v.abs()));
+    let ur3 = odb.history("UR3@HUB").unwrap().value;
+    let rm3 = odb.history("RM3@HUB").unwrap().value;
+    eprintln!(
+        "quarter turn: position error {worst:.2e}, S max {s_max:.2e} (μ = 1), UR3 {:.12}, RM3 {:.2e}",
+        ur3.last().unwrap(),
+        rm3.last().unwrap()
+    );
+    assert!(worst < 1e-10, "positions off by {worst}");
+    assert!(s_max < 1e-8, "spurious stress {s_max}");
+    assert!((ur3.last().unwrap() - half_pi).abs() < 1e-12);
+    assert!(rm3.last().unwrap().abs() < 1e-8);
+}
+
+/// Lumped nodal masses of a uniform C3D8 block (ρ = 1): each element gives an eighth of its
+/// mass to each of its nodes; returns (position, mass) per node label order of [`block`].
+fn lumped_points(n: usize, m: usize, a: f64, l: f64) -> Vec<([f64; 3], f64)> {
+    let h = [a / n as f64, a / n as f64, l / m as f64];
+    let me = h[0] * h[1] * h[2] / 8.0;
+    let mut out = Vec::new();
+    for k in 0..=m {
+        for j in 0..=n {
+            for i in 0..=n {
+                let count = |c: usize, top: usize| if c == 0 || c == top { 1.0 } else { 2.0 };
+                let share = count(i, n) * count(j, n) * count(k, m);
+                out.push((
+                    [i as f64 * h[0], j as f64 * h[1], k as f64 * h[2]],
+                    me * share,
+                ));
+            }
+        }
+    }
+    out
+}
+
+/// Spin a block tied whole to a hub through its centre axis at ω = 10 rad/s (TYPE=VELOCITY
+/// on dof 6, constant) and return (VR3 history, ALLKE history, ETOTAL history, expected KE).
+fn spin(procedure: &str) -> (Vec<f64>, Vec<f64>, Vec<f64>, f64) {
+    let (n, m, a, l, omega) = (4, 2, 0.2, 0.1, 10.0);
+    let deck = format!(
+        "{}{RUBBER}*NODE, NSET=HUB\n10000, 0.1, 0.1, 0.05\n\
+         *RIGID BODY, REF NODE=10000, TIE NSET=ALL\n\
+         *STEP, NLGEOM\n{procedure}\n\
+         *BOUNDARY\nHUB, 1, 5\n*BOUNDARY, TYPE=VELOCITY\nHUB, 6, 6, {omega}\n\
+         *OUTPUT, HISTORY, NUMBER INTERVAL=20\n*NODE OUTPUT, NSET=HUB\nVR3, UR3\n*ENERGY OUTPUT\nALLKE, ALLWK, ETOTAL\n*END STEP\n",
+        block(n, m, a, l, "C3D8")
+    );
+    let (_dir, result) = run_text("spin", &deck);
+    let summary = ok(result);
+    let odb = Odb::open(&summary.odb).unwrap();
+    // The increment-0 sample of an implicit step reports the rotational results the body
+    // had before the step (none here): VR3 from the first increment on.
+    let vr3 = odb.history("VR3@HUB").unwrap().value[1..].to_vec();
+    let ur3 = odb.history("UR3@HUB").unwrap();
+    // The rotation is exactly ω t.
+    for (t, v) in ur3.total_time.iter().zip(&ur3.value) {
+        assert!(
+            (v - omega * t).abs() < 1e-9 * (1.0 + omega * t),
+            "UR3 {v} at {t}"
+        );
+    }
+    let energies = odb.energies().unwrap();
+    let ke: Vec<f64> = energies.energies.iter().map(|e| e.allke).collect();
+    let etotal: Vec<f64> = energies.energies.iter().map(|e| e.etotal).collect();
+    let inertia: f64 = lumped_points(n, m, a, l)
+        .iter()
+        .map(|(x, mass)| mass * ((x[0] - 0.1).powi(2) + (x[1] - 0.1).powi(2)))
+        .sum();
+    (vr3, ke, etotal, 0.5 * inertia * omega * omega)
+}
+
+fn check_spin(name: &str, (vr3, ke, etotal, expected): (Vec<f64>, Vec<f64>, Vec<f64>, f64)) {
+    let worst_vr = vr3
+        .iter()
+        .map(|v| (v / 10.0 - 1.0).abs())
+        .fold(0.0, f64::max);
+    let worst_ke = ke
+        .iter()
+        .map(|k| (k / expected - 1.0).abs())
+        .fold(0.0, f64::max);
+    let drift = etotal
+        .iter()
+        .map(|e| (e - etotal[0]).abs())
+        .fold(0.0, f64::max)
+        / expected;
+    eprintln!(
+        "{name}: {} samples, VR3 error {worst_vr:.2e}, ALLKE vs ½Iω² = {expected:.6e}: {worst_ke:.2e}, ETOTAL drift {drift:.2e} of KE",
+        ke.len()
+    );
+    assert!(ke.len() > 5);
+    assert!(worst_vr < 1e-9, "VR3 off by {worst_vr}");
+    assert!(worst_ke < 1e-3, "kinetic energy off by {worst_ke}");
+    assert!(drift < 1e-3, "energy balance off by {drift}");
+}
+
+/// Requirement (prescribed spin, explicit): a block tied whole to a hub spun by a constant
+/// TYPE=VELOCITY on dof 6 turns exactly (UR3 = ω t to 1e-9, VR3 = ω) and carries the kinetic
+/// energy ½ I ω² of its lumped masses within 0.1 % with the energy balance ETOTAL constant
+/// within 0.1 % of it.
+#[test]
+fn spinning_hub_explicit() {
+    check_spin(
+        "explicit",
+        spin("*DYNAMIC EXPLICIT, DIRECT USER CONTROL\n1e-4, 0.05"),
+    );
+}
+
+/// Requirement (prescribed spin, implicit HHT): the same spin in `*DYNAMIC` (α = 0, 40
+/// increments over 2/π turns): UR3 = ω t, VR3 = ω, ALLKE = ½ I ω² within 0.1 %, ETOTAL
+/// constant within 0.1 % of it.
+#[test]
+fn spinning_hub_implicit_dynamic() {
+    check_spin("implicit", spin("*DYNAMIC, ALPHA=0., DIRECT\n0.005, 0.2"));
+}
+
+/// Requirement (reaction moment): a neo-Hookean square bar (side a = 1, length 6, 6 × 6 × 36
+/// C3D8, μ = 1, ν = 0.3) with its ends tied to two hubs, one held, the other twisted by
+/// UR3 = 0.01 rad: RM3 at the twisted hub equals the Saint-Venant torque
+/// T = k μ a⁴ θ / L (k = 0.1406, Timoshenko & Goodier §109) within 3 %, and the held hub
+/// carries −RM3.
+#[test]
+fn torsion_of_a_square_bar_reaction_moment() {
+    let (n, m, a, l, theta) = (6, 36, 1.0, 6.0, 0.01);
+    let deck = format!(
+        "{}{RUBBER}*NODE, NSET=HUBA\n10000, 0.5, 0.5, 0.\n*NODE, NSET=HUBB\n10001, 0.5, 0.5, {l}\n\
+         *RIGID BODY, REF NODE=10000, TIE NSET=BOTTOM\n*RIGID BODY, REF NODE=10001, PIN NSET=TOP\n\
+         *STEP, NLGEOM\n*STATIC\n1., 1.\n\
+         *BOUNDARY\nHUBA, 1, 6\nHUBB, 1, 5\nHUBB, 6, 6, {theta}\n\
+         *OUTPUT, HISTORY\n*NODE OUTPUT, NSET=HUBA\nRM3\n*NODE OUTPUT, NSET=HUBB\nRM, RF3\n*END STEP\n",
+        block(n, m, a, l, "C3D8")
+    );
+    let (_dir, result) = run_text("torsion", &deck);
+    let summary = ok(result);
+    let odb = Odb::open(&summary.odb).unwrap();
+    let rm3 = *odb.history("RM3@HUBB").unwrap().value.last().unwrap();
+    let rm3_a = *odb.history("RM3@HUBA").unwrap().value.last().unwrap();
+    let rm1 = *odb.history("RM1@HUBB").unwrap().value.last().unwrap();
+    let closed = 0.1406 * 1.0 * a.powi(4) * theta / l;
+    eprintln!(
+        "torsion: RM3 = {rm3:.6e}, closed form {closed:.6e} ({:+.2} %), held hub {rm3_a:.6e}, RM1 {rm1:.2e}",
+        100.0 * (rm3 / closed - 1.0)
+    );
+    assert!((rm3 / closed - 1.0).abs() < 0.03, "RM3 {rm3} vs {closed}");
+    assert!((rm3 + rm3_a).abs() < 1e-6 * rm3.abs(), "moment balance");
+    assert!(rm1.abs() < 1e-3 * rm3.abs());
+}
+
+/// A free rigid body: a node with *MASS 2 and *ROTARY INERTIA diag(1, 2, 3), started with
+/// angular velocity `omega` (dofs 4-6) in an explicit step of `period` with a fixed
+/// increment; returns UR and VR histories (3 components each).
+fn free_body(omega: [f64; 3], period: f64, dt: f64) -> (Vec<[f64; 3]>, Vec<[f64; 3]>) {
+    let deck = format!(
+        "*NODE, NSET=HUB\n1, 0., 0., 0.\n\
+         *ELEMENT, TYPE=MASS, ELSET=M\n1, 1\n*ELEMENT, TYPE=ROTARYI, ELSET=J\n2, 1\n\
+         *MASS, ELSET=M\n2.\n*ROTARY INERTIA, ELSET=J\n1., 2., 3., 0., 0., 0.\n\
+         *INITIAL CONDITIONS, TYPE=VELOCITY\n1, 4, {}\n1, 5, {}\n1, 6, {}\n\
+         *STEP\n*DYNAMIC EXPLICIT, DIRECT USER CONTROL\n{dt}, {period}\n\
+         *OUTPUT, HISTORY, NUMBER INTERVAL=100\n*NODE OUTPUT, NSET=HUB\nUR, VR, U\n*END STEP\n",
+        omega[0], omega[1], omega[2]
+    );
+    let (_dir, result) = run_text("free", &deck);
+    let summary = ok(result);
+    let odb = Odb::open(&summary.odb).unwrap();
+    let series = |name: &str| -> Vec<[f64; 3]> {
+        let c: Vec<Vec<f64>> = (1..=3)
+            .map(|i| odb.history(&format!("{name}{i}@HUB")).unwrap().value)
+            .collect();
+        (0..c[0].len())
+            .map(|k| [c[0][k], c[1][k], c[2][k]])
+            .collect()
+    };
+    let u = series("U");
+    assert!(
+        u.iter().all(|x| x.iter().all(|c| c.abs() < 1e-14)),
+        "the centre stays"
+    );
+    (series("UR"), series("VR"))
+}
+
+/// Rodrigues: R = exp(θ̂).
+fn rotation(t: [f64; 3]) -> [[f64; 3]; 3] {
+    let a = (t[0] * t[0] + t[1] * t[1] + t[2] * t[2]).sqrt();
+    if a == 0.0 {
+        return [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
+    }
+    let k = t.map(|x| x / a);
+    let (s, c) = (a.sin(), a.cos());
+    let mut r = [[0.0; 3]; 3];
+    let w = [[0.0, -k[2], k[1]], [k[2], 0.0, -k[0]], [-k[1], k[0], 0.0]];
+    for i in 0..3 {
+        for j in 0..3 {
+            let kk = k[i] * k[j];
+            r[i][j] = if i == j { c } else { 0.0 } + s * w[i][j] + (1.0 - c) * kk;
+        }
+    }
+    r
+}
+
+/// Requirement (free rigid body about a principal axis): ω stays constant (to 1e-12) and the
+/// rotation grows as ω t.
+#[test]
+fn free_body_spins_steadily_about_a_principal_axis() {
+    let (ur, vr) = free_body([0.0, 0.0, 3.0], 1.0, 1e-3);
+    let worst = vr
+        .iter()
+        .map(|w| w[0].abs() + w[1].abs() + (w[2] - 3.0).abs())
+        .fold(0.0, f64::max);
+    eprintln!(
+        "principal axis: ω error {worst:.2e}, UR3 at end {:.12}",
+        ur.last().unwrap()[2]
+    );
+    assert!(worst < 1e-12);
+    // 3 rad after 1 s (the rotation vector's angle is in [0, π]).
+    assert!((ur.last().unwrap()[2] - 3.0).abs() < 1e-9);
+}
+
+/// Requirement (torque-free precession, Euler's equations): started about a non-principal
+/// axis, ω = (1, 0.5, 2) with J = diag(1, 2, 3), the body tumbles over about 30 turns while
+/// the kinetic energy ½ ω·J ω (J = R J₀ Rᵀ from UR) and the spatial angular momentum J ω keep
+/// their initial values within 1e-6.
+#[test]
+fn free_body_precession_conserves_energy_and_angular_momentum() {
+    let omega0 = [1.0, 0.5, 2.0];
+    let (ur, vr) = free_body(omega0, 100.0, 2e-3);
+    let j0 = [1.0, 2.0, 3.0];
+    let invariants = |theta: [f64; 3], w: [f64; 3]| {
+        let r = rotation(theta);
+        // Body-frame ω: Rᵀ w; L = R J₀ Rᵀ w.
+        let wb: Vec<f64> = (0..3)
+            .map(|i| (0..3).map(|k| r[k][i] * w[k]).sum())
+            .collect();
+        let lb: Vec<f64> = (0..3).map(|i| j0[i] * wb[i]).collect();
+        let l: Vec<f64> = (0..3)
+            .map(|i| (0..3).map(|k| r[i][k] * lb[k]).sum())
+            .collect();
+        let e = 0.5 * (0..3).map(|i| wb[i] * lb[i]).sum::<f64>();
+        (e, [l[0], l[1], l[2]])
+    };
+    let (e0, l0) = invariants([0.0; 3], omega0);
+    let l_norm = (l0[0] * l0[0] + l0[1] * l0[1] + l0[2] * l0[2]).sqrt();
+    let (mut de, mut dl) = (0.0f64, 0.0f64);
+    let mut body_spin_change = 0.0f64;
+    for (theta, w) in ur.iter().zip(&vr) {
+        let (e, l) = invariants(*theta, *w);
+        de = de.max((e / e0 - 1.0).abs());
+        dl = dl.max((0..3).map(|i| (l[i] - l0[i]).abs()).fold(0.0, f64::max) / l_norm);
+        body_spin_change = body_spin_change.max((w[2] - omega0[2]).abs());
+    }
+    eprintln!(
+        "precession: {} samples over 100 s, energy drift {de:.2e}, angular momentum drift {dl:.2e}, ω3 varies by {body_spin_change:.3}",
+        ur.len()
+    );
+    assert!(ur.len() >= 100);
+    assert!(body_spin_change > 0.1, "the axis should precess");
+    assert!(de < 1e-6, "energy drift {de}");
+    assert!(dl < 1e-6, "angular momentum drift {dl}");
+}
+
+/// Requirement (diagnostics): a tied node in a *BOUNDARY, a node tied to two bodies, a free
+/// body without mass in an explicit step, and free reference dofs in a static step are
+/// refused with their own codes.
+#[test]
+fn rigid_body_deck_errors_are_reported() {
+    let base = format!(
+        "{}{RUBBER}*NODE, NSET=HUB\n10000, 0.5, 0.5, 2.\n",
+        block(1, 1, 1.0, 1.0, "C3D8")
+    );
+    let cases = [
+        (
+            "*RIGID BODY, REF NODE=10000, TIE NSET=TOP\n*STEP\n*STATIC\n*BOUNDARY\nHUB, 1, 6\nTOP, 1, 1\n*END STEP\n",
+            "tread::run::boundary_on_tied_node",
+        ),
+        (
+            "*NODE\n10001, 0., 0., 3.\n*RIGID BODY, REF NODE=10000, TIE NSET=TOP\n*RIGID BODY, REF NODE=10001, PIN NSET=ALL\n*STEP\n*STATIC\n*BOUNDARY\nHUB, 1, 6\n10001, 1, 6\n*END STEP\n",
+            "tread::run::node_in_two_rigid_bodies",
+        ),
+        (
+            "*NODE, NSET=LONE\n10001, 0., 0., 3.\n*NSET, NSET=NONE\n10001\n*RIGID BODY, REF NODE=10000, TIE NSET=LONE\n*RIGID BODY, REF NODE=10000, TIE NSET=TOP\n*STEP\n*STATIC\n*BOUNDARY\nHUB, 1, 6\n*END STEP\n",
+            "tread::run::rigid_body_ref_node_twice",
+        ),
+        (
+            "*NODE, NSET=LONE\n10001, 0., 0., 3.\n*RIGID BODY, REF NODE=10000, TIE NSET=LONE\n*BOUNDARY\nBOTTOM, 1, 3\n*STEP\n*DYNAMIC, EXPLICIT\n, 0.01\n*END STEP\n",
+            "tread::run::rigid_body_without_inertia",
+        ),
+        (
+            "*RIGID BODY, REF NODE=10000, TIE NSET=TOP\n*STEP\n*STATIC\n*BOUNDARY\nHUB, 1, 3\n*END STEP\n",
+            "tread::run::not_supported",
+        ),
+    ];
+    for (extra, code) in cases {
+        let (_dir, result) = run_text("bad", &format!("{base}{extra}"));
+        let messages = failed(result);
+        eprintln!("{code}: {messages:?}");
+        assert!(
+            messages.iter().any(|m| m.starts_with(code)),
+            "expected {code}, got {messages:?}"
+        );
+    }
+}
