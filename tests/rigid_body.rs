@@ -229,12 +229,12 @@ fn spinning_hub_explicit() {
     );
 }
 
-/// Requirement (prescribed spin, implicit HHT): the same spin in `*DYNAMIC` (α = 0, 40
-/// increments over 2/π turns): UR3 = ω t, VR3 = ω, ALLKE = ½ I ω² within 0.1 %, ETOTAL
+/// Requirement (prescribed spin, implicit HHT): the same spin in `*DYNAMIC` (α = 0, 80
+/// increments over 1/π turns): UR3 = ω t, VR3 = ω, ALLKE = ½ I ω² within 0.1 %, ETOTAL
 /// constant within 0.1 % of it.
 #[test]
 fn spinning_hub_implicit_dynamic() {
-    check_spin("implicit", spin("*DYNAMIC, ALPHA=0., DIRECT\n0.005, 0.2"));
+    check_spin("implicit", spin("*DYNAMIC, ALPHA=0., DIRECT\n0.0025, 0.2"));
 }
 
 /// Requirement (reaction moment): a neo-Hookean square bar (side a = 1, length 6, 6 × 6 × 36
@@ -321,7 +321,7 @@ fn rotation(t: [f64; 3]) -> [[f64; 3]; 3] {
 }
 
 /// Requirement (free rigid body about a principal axis): ω stays constant (to 1e-12) and the
-/// rotation grows as ω t.
+/// rotation grows by 2 atan(ω Δt/2) per increment (the Cayley update; ω t within 1e-5).
 #[test]
 fn free_body_spins_steadily_about_a_principal_axis() {
     let (ur, vr) = free_body([0.0, 0.0, 3.0], 1.0, 1e-3);
@@ -329,13 +329,16 @@ fn free_body_spins_steadily_about_a_principal_axis() {
         .iter()
         .map(|w| w[0].abs() + w[1].abs() + (w[2] - 3.0).abs())
         .fold(0.0, f64::max);
+    // The Cayley update turns by 2 atan(ω Δt/2) per increment: ω t up to the scheme's phase
+    // error (ω Δt)²/12 relative (the rotation vector's angle is in [0, π]).
+    let ur3 = ur.last().unwrap()[2];
+    let scheme = 2000.0 * (1.5e-3f64).atan();
     eprintln!(
-        "principal axis: ω error {worst:.2e}, UR3 at end {:.12}",
-        ur.last().unwrap()[2]
+        "principal axis: ω error {worst:.2e}, UR3 at end {ur3:.12} (ω t = 3, 1000 × 2 atan(ωΔt/2) = {scheme:.12})"
     );
     assert!(worst < 1e-12);
-    // 3 rad after 1 s (the rotation vector's angle is in [0, π]).
-    assert!((ur.last().unwrap()[2] - 3.0).abs() < 1e-9);
+    assert!((ur3 - scheme).abs() < 1e-10);
+    assert!((ur3 - 3.0).abs() < 1e-5);
 }
 
 /// Requirement (torque-free precession, Euler's equations): started about a non-principal

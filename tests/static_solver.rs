@@ -315,13 +315,14 @@ fn failed_run_keeps_the_converged_increments() {
     assert!((u[4][2] + 1.2 * 0.25 * converged as f64).abs() < 1e-12);
 }
 
-/// Requirement: model definitions the solver does not execute yet (*RIGID BODY here) stop the
-/// run with "not supported yet" at their line instead of being left out silently.
+/// Requirement: model definitions the solver does not execute yet (*RIGID BODY, ELSET here:
+/// discrete rigid elements) stop the run with "not supported yet" at their line instead of
+/// being left out silently.
 #[test]
 fn unexecuted_constraints_are_refused() {
     let deck = homogeneous_deck("C3D8", LAWS[0], LoadMode::Uniaxial, 1.2).replace(
         "*BOUNDARY\nXMIN",
-        "*NODE\n9, 0.5, 0.5, 2.\n*RIGID BODY, REF NODE=9, TIE NSET=TOP\n*BOUNDARY\nXMIN",
+        "*NODE\n9, 0.5, 0.5, 2.\n*RIGID BODY, REF NODE=9, ELSET=CUBE\n*BOUNDARY\nXMIN",
     );
     let (_dir, result) = run_text("rigid", &deck);
     let failure = result.unwrap_err();

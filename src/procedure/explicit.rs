@@ -685,17 +685,21 @@ pub fn run_step(
             acceleration[dof] = (v - v_half[dof]) / average;
             *next = value;
         }
-        if !free.is_empty() && !last {
+        if !free.is_empty() {
+            // The last increment only records the bodies (a half kick to t_n, no drift); their
+            // nodes keep the previous acceleration.
             free.advance(
                 &mut system.rigid,
                 model,
                 (&external, &internal),
                 dt_previous,
-                dt_next,
+                if last { 0.0 } else { dt_next },
             );
-            for &(dof, value) in &free.next {
-                let v = (value - u[dof / 3][dof % 3]) / dt_next;
-                acceleration[dof] = (v - v_half[dof]) / average;
+            if !last {
+                for &(dof, value) in &free.next {
+                    let v = (value - u[dof / 3][dof % 3]) / dt_next;
+                    acceleration[dof] = (v - v_half[dof]) / average;
+                }
             }
         }
         let m = &mass.scaled;
