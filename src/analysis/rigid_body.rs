@@ -142,15 +142,14 @@ fn invert(m: &Mat3) -> Option<Mat3> {
     if det.abs() < 1e-300 || !det.is_finite() {
         return None;
     }
-    let mut inv = [[0.0; 3]; 3];
-    for i in 0..3 {
-        for j in 0..3 {
+    // Adjugate over det: inv_ij = cofactor_ji / det (cyclic indices carry the signs).
+    Some(std::array::from_fn(|i| {
+        std::array::from_fn(|j| {
             let (a, b) = ((j + 1) % 3, (j + 2) % 3);
             let (c, d) = ((i + 1) % 3, (i + 2) % 3);
-            inv[i][j] = (m[a][c] * m[b][d] - m[a][d] * m[b][c]) / det;
-        }
-    }
-    Some(inv)
+            (m[a][c] * m[b][d] - m[a][d] * m[b][c]) / det
+        })
+    }))
 }
 
 /// One rigid body of the system.
@@ -873,8 +872,8 @@ impl FreeBodies {
             state.drift(dt);
             for (k, &n) in nodes.iter().enumerate() {
                 let x = state.position(state.anchors[k]);
-                for i in 0..3 {
-                    self.next.push((3 * n as usize + i, x[i] - x0(n)[i]));
+                for (i, (xi, x0i)) in x.iter().zip(x0(n)).enumerate() {
+                    self.next.push((3 * n as usize + i, xi - x0i));
                 }
             }
         }
@@ -982,6 +981,13 @@ mod tests {
         let w = [0.0, 0.0, 0.5];
         let angle = rotation_vector(&cayley(w))[2];
         assert!((angle - 2.0 * (0.25f64).atan()).abs() < 1e-14);
+    }
+
+    #[test]
+    fn inverse_of_a_full_inertia() {
+        let j = [[4.0, 1.0, -0.5], [1.0, 3.0, 0.2], [-0.5, 0.2, 2.0]];
+        let inv = invert(&j).unwrap();
+        assert!(close(&mat_mul(&j, &inv), &IDENTITY, 1e-15));
     }
 
     #[test]
