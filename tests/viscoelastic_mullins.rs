@@ -379,6 +379,7 @@ fn calibrate_fits_prony_and_mullins_constants() {
             reference_stress: None,
             driver: Driver::Auto,
             increments: None,
+            units: None,
             options: Default::default(),
             out: Some(dir.path().join("out")),
             plots: false,
