@@ -23,6 +23,7 @@ pub mod check;
 pub mod contact;
 pub mod deck;
 pub mod diag;
+pub mod diagnose;
 pub mod element;
 pub mod keywords;
 pub mod material;

@@ -81,6 +81,8 @@ enum Command {
     Point(Box<tread::point::cli::PointArgs>),
     /// Fit deck parameters or material constants to recordings (least squares)
     Calibrate(Box<tread::calibrate::cli::CalibrateArgs>),
+    /// Find the physics a model leaves out: fit, locate the mismatch, try candidates, report
+    Diagnose(Box<tread::diagnose::cli::DiagnoseArgs>),
     /// List the keywords tread reads (or describe one)
     Keywords {
         /// A keyword name, e.g. "SOLID SECTION"
@@ -143,6 +145,7 @@ fn main() -> ExitCode {
         }
         Command::Point(args) => tread::point::cli::run(&args),
         Command::Calibrate(args) => tread::calibrate::cli::run(&args),
+        Command::Diagnose(args) => tread::diagnose::cli::run(&args),
     }
 }
 

@@ -117,7 +117,7 @@ pub fn write_svg(path: &Path, title: &str, curves: &[Curve]) -> Result<(), PlotE
 
 static FONT: std::sync::Once = std::sync::Once::new();
 
-fn register_font() {
+pub(crate) fn register_font() {
     FONT.call_once(|| {
         let bytes: &'static [u8] = include_bytes!("../../assets/fonts/DejaVuSans.ttf");
         // The font is shipped with the source; a failure here is a packaging bug.

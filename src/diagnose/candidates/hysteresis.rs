@@ -1,0 +1,68 @@
+//! `hysteresis`: the Bergström–Boyce network B (`*HYSTERESIS`, docs/theory/hysteresis.md).
+//!
+//! Explains a loop whose area grows with amplitude and changes little with rate. Adds
+//! `*HYSTERESIS S, A, m, C, E` with S and A free and the paper's m = 4, C = −1, E = 0.01
+//! (Song et al. 2008, eq. 4) fixed, so that only two constants are added.
+//!
+//! Start values: S = clamp(4 h, 0.1, 5) with h the loop ratio (loss tangent at small S is
+//! about S/4 for the paper's constants); A from the creep rate A σ^m ≈ 1/T that makes
+//! network B relax on the loading's time scale T at the stress scale σ.
+
+use super::{number, Augmentation, Candidate, Evidence, NewConstant, Offer, Target};
+
+pub struct Hysteresis;
+
+const M: f64 = 4.0;
+
+impl Candidate for Hysteresis {
+    fn name(&self) -> &'static str {
+        "hysteresis"
+    }
+
+    fn signature(&self) -> &'static str {
+        "missing loop area growing with amplitude, weak in rate"
+    }
+
+    fn augment(&self, target: &Target, evidence: &Evidence) -> Offer {
+        if target.material().hysteresis.is_some() {
+            return Offer::NotApplicable(format!(
+                "material {} already has *HYSTERESIS",
+                target.name()
+            ));
+        }
+        let s = if evidence.loop_ratio > 0.0 {
+            (4.0 * evidence.loop_ratio).clamp(0.1, 5.0)
+        } else {
+            1.0
+        };
+        let sigma = (s / (1.0 + s) * evidence.stress).max(f64::MIN_POSITIVE);
+        let a = 1.0 / (evidence.period * sigma.powf(M));
+        let m = target.name().to_string();
+        Offer::Augment(Augmentation {
+            lines: vec![
+                "*HYSTERESIS".into(),
+                format!("{}, {}, {}, -1., 0.01", number(s), number(a), number(M)),
+            ],
+            replacements: Vec::new(),
+            constants: vec![
+                NewConstant {
+                    address: format!("{m}.HYSTERESIS.1"),
+                    label: "S",
+                    start: s,
+                    lower: Some(1e-3),
+                    upper: Some(100.0),
+                    log: true,
+                },
+                NewConstant {
+                    address: format!("{m}.HYSTERESIS.2"),
+                    label: "A",
+                    start: a,
+                    lower: Some(a * 1e-8),
+                    upper: Some(a * 1e8),
+                    log: true,
+                },
+            ],
+            summary: "*HYSTERESIS (Bergström–Boyce network B): S and A fitted; m = 4, C = −1, E = 0.01 fixed".into(),
+        })
+    }
+}

@@ -1,0 +1,1154 @@
+//! `tread diagnose`: find the physics a model leaves out. The user's page is
+//! `docs/diagnose.md`.
+//!
+//! ```text
+//! deck + recordings (+ overrides)
+//!   │ 0. free parameters (--fit, else the *PARAMETERs used in *MATERIAL data lines);
+//!   │    split: the last recording held out (≥ 2), else the last third in time
+//!   ▼
+//! 1. fit as given        calibrate::calibrate (held-out cases at weight 0)
+//! 2. locate              locate.rs: residual by window, cycle, branch, amplitude, band, event; noise
+//! 3. explain             candidates/: one augmentation each, refitted with the base parameters;
+//!                        pairs when no single one explains; score.rs: held-out NRMSE, BIC, verdict
+//! 4. show                report.rs: report.json, report.md, PNG plots, diagnosed.inp (deck::edit)
+//! ```
+
+pub mod candidates;
+pub mod cli;
+pub mod locate;
+pub mod report;
+pub mod score;
+
+use crate::calibrate::fit::Curves;
+use crate::calibrate::params::ParameterSpec;
+use crate::calibrate::{self, CaseSpec, Failure};
+use crate::deck::source::{FileId, SourceMap, Span};
+use crate::deck::{Deck, ReadOptions};
+use crate::diag::Diagnostic;
+use crate::model::Model;
+use crate::post::recording::Recording;
+use candidates::{Augmentation, Evidence, Offer, Target};
+use locate::{Noise, Region, Signal};
+use score::{Decision, Score};
+use std::path::{Path, PathBuf};
+
+/// One `--recording FILE[,NAME=VALUE...]`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RecordingSpec {
+    pub path: String,
+    pub set: Vec<(String, String)>,
+    /// The argument on the command line.
+    pub origin: Option<Span>,
+}
+
+/// What `tread diagnose` was asked.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Job {
+    pub deck: PathBuf,
+    /// `--set` for every recording.
+    pub set: Vec<(String, String)>,
+    pub recordings: Vec<RecordingSpec>,
+    /// `--fit` (with the place of each name), else the deck's material parameters.
+    pub fit: Option<Vec<(String, Option<Span>)>>,
+    pub out: PathBuf,
+    /// The command line text the spans point into (name, text).
+    pub arguments: Option<(String, String)>,
+}
+
+/// How a hypothesis fared.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Status {
+    Evaluated,
+    /// Augmented but could not be fitted (the solver's or fitter's reason).
+    NotEvaluated(String),
+    /// The candidate does not apply to this deck.
+    NotApplicable(String),
+}
+
+/// The model as given, one candidate, or a pair.
+#[derive(Clone, Debug)]
+pub struct Hypothesis {
+    /// `hysteresis`, `hysteresis+mullins`, or `as given`.
+    pub physics: String,
+    pub signature: String,
+    pub status: Status,
+    /// What was added to the deck.
+    pub summary: String,
+    /// Fitted values (base parameters and the new constants), by name.
+    pub params: Vec<(String, f64)>,
+    pub score: Option<Score>,
+    /// The refitted deck (under DIR/work).
+    pub deck: Option<PathBuf>,
+    /// The fitted curves, per calibration case.
+    pub curves: Vec<Curves>,
+    pub seconds: f64,
+    augmentation: Vec<Augmentation>,
+}
+
+/// Before/after metrics in one located region.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct RegionMetrics {
+    pub signal: String,
+    #[serde(rename = "where")]
+    pub place: String,
+    pub before_nrmse: f64,
+    pub after_nrmse: f64,
+}
+
+/// The verdict.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct Verdict {
+    pub physics: String,
+    pub confidence: f64,
+    pub explanation: String,
+}
+
+/// A finished diagnosis.
+#[derive(Clone, Debug)]
+pub struct Diagnosis {
+    pub verdict: Verdict,
+    pub split: String,
+    pub free_parameters: Vec<String>,
+    pub material: String,
+    pub evidence: Evidence,
+    pub noise: Noise,
+    pub mismatch: Vec<Region>,
+    /// Every region of every split (for the report's tables).
+    pub regions: Vec<Region>,
+    pub base: Hypothesis,
+    pub hypotheses: Vec<Hypothesis>,
+    /// Index into `hypotheses` of the winner.
+    pub winner: Option<usize>,
+    pub before: Vec<Signal>,
+    pub after: Vec<Signal>,
+    pub region_metrics: Vec<RegionMetrics>,
+    pub diagnosed_deck: PathBuf,
+    pub out: PathBuf,
+    pub plots: Vec<PathBuf>,
+    pub seconds: f64,
+    /// Per original recording: its name and the x column of loop plots.
+    pub recordings: Vec<(String, Option<String>)>,
+}
+
+/// One calibration case: which original recording it comes from and whether it is held out.
+#[derive(Clone, Debug)]
+struct Role {
+    original: usize,
+    heldout: bool,
+}
+
+/// Spans into the command line until the deck's source map holds it.
+fn remap(span: Option<Span>, id: FileId) -> Option<Span> {
+    span.map(|s| {
+        if s.file == calibrate::ARGUMENTS {
+            Span { file: id, ..s }
+        } else {
+            s
+        }
+    })
+}
+
+fn failure(d: Diagnostic, sources: &SourceMap) -> Box<Failure> {
+    Box::new(Failure {
+        diagnostics: vec![d],
+        sources: sources.clone(),
+        rendered: String::new(),
+    })
+}
+
+/// The short reason of a failed calibration (its first diagnostic's message).
+fn reason(f: &Failure) -> String {
+    f.diagnostics
+        .first()
+        .map(|d| d.message.clone())
+        .or_else(|| f.rendered.lines().find(|l| !l.trim().is_empty()).map(|l| l.trim().to_string()))
+        .unwrap_or_else(|| "the calibration failed".into())
+}
+
+/// The `*PARAMETER`s written as `<NAME>` in the data lines of `*MATERIAL` options, in deck
+/// order, each once.
+pub fn material_parameters(deck: &Deck) -> Vec<String> {
+    let mut names: Vec<String> = Vec::new();
+    let mut inside = false;
+    for b in &deck.blocks {
+        if b.key == "MATERIAL" {
+            inside = true;
+            continue;
+        }
+        if !crate::keywords::registry::is_material_option(&b.key) {
+            inside = false;
+        }
+        if !inside {
+            continue;
+        }
+        for line in &b.data {
+            let raw = deck.sources.text(line.span);
+            let mut rest = raw;
+            while let Some(i) = rest.find('<') {
+                let after = &rest[i + 1..];
+                let Some(j) = after.find('>') else { break };
+                let name = after[..j].trim();
+                if !name.is_empty()
+                    && deck
+                        .parameter_defs
+                        .iter()
+                        .any(|d| d.name.eq_ignore_ascii_case(name))
+                    && !names.iter().any(|n| n.eq_ignore_ascii_case(name))
+                {
+                    names.push(name.to_string());
+                }
+                rest = &after[j + 1..];
+            }
+        }
+    }
+    names
+}
+
+/// Bounds for a fitted value: a positive start may move two decades either way (log
+/// scale); other starts are unbounded.
+fn bounded(mut spec: ParameterSpec, start: f64) -> ParameterSpec {
+    if start > 0.0 && spec.lower.is_none() && spec.upper.is_none() {
+        spec.lower = Some(start / 100.0);
+        spec.upper = Some(start * 100.0);
+    }
+    spec
+}
+
+/// Run a diagnosis. `progress(message)` reports each stage.
+pub fn diagnose(job: &Job, progress: &(dyn Fn(&str) + Sync)) -> Result<Diagnosis, Box<Failure>> {
+    let clock = std::time::Instant::now();
+    let (mut deck, model, diags) = crate::load(
+        &job.deck,
+        &ReadOptions {
+            overrides: job.set.clone(),
+        },
+    );
+    let args_id = match &job.arguments {
+        Some((name, text)) => deck
+            .sources
+            .add(PathBuf::from(name), text.as_str().into(), None),
+        None => FileId(u32::MAX - 1),
+    };
+    if diags.has_errors() {
+        return Err(Box::new(Failure {
+            diagnostics: diags
+                .sorted()
+                .into_iter()
+                .filter(|d| d.is_error())
+                .cloned()
+                .collect(),
+            sources: deck.sources.clone(),
+            rendered: String::new(),
+        }));
+    }
+    let sources = deck.sources.clone();
+    if job.recordings.is_empty() {
+        return Err(failure(
+            Diagnostic::error("tread::diagnose::no_recording", "no recording to diagnose")
+                .with_help("give --recording R.csv[,NAME=VALUE...] (repeatable)"),
+            &sources,
+        ));
+    }
+    // The free parameters.
+    let fit: Vec<(String, Option<Span>)> = match &job.fit {
+        Some(f) => f
+            .iter()
+            .map(|(n, s)| (n.clone(), remap(*s, args_id)))
+            .collect(),
+        None => material_parameters(&deck)
+            .into_iter()
+            .map(|n| (n, None))
+            .collect(),
+    };
+    if fit.is_empty() {
+        let mut d = Diagnostic::error(
+            "tread::diagnose::no_free_parameters",
+            "the deck has no free parameters to fit",
+        )
+        .with_help(
+            "write the material constants as *PARAMETERs used in the *MATERIAL data lines (`<C10>`), or name them: --fit ELASTOMER.HYPERELASTIC.1",
+        );
+        if let Some(m) = model.materials.list.first() {
+            d = d.with_label(m.origin, "no constant of this material is a *PARAMETER");
+        }
+        return Err(failure(d, &sources));
+    }
+    let mut specs = Vec::new();
+    let mut diagnostics = Vec::new();
+    for (name, origin) in &fit {
+        match ParameterSpec::new(name) {
+            Ok(mut s) => {
+                s.origin = *origin;
+                match calibrate::params::locate(&s, &deck, &model) {
+                    Ok(l) => specs.push(bounded(s, l.value)),
+                    Err(d) => diagnostics.push(d),
+                }
+            }
+            Err(e) => {
+                let d = Diagnostic::error("tread::diagnose::bad_fit_name", e)
+                    .with_help("write *PARAMETER names or MATERIAL.OPTION.POSITION");
+                diagnostics.push(match origin {
+                    Some(s) => d.with_label(*s, "in --fit"),
+                    None => d,
+                });
+            }
+        }
+    }
+    if !diagnostics.is_empty() {
+        return Err(Box::new(Failure {
+            diagnostics,
+            sources,
+            rendered: String::new(),
+        }));
+    }
+    // The material the candidates augment: the homogeneous test's, else the first one
+    // whose constants are fitted, else the first.
+    let material = target_material(&deck, &model, &fit);
+    let Some(material) = material else {
+        return Err(failure(
+            Diagnostic::error("tread::diagnose::no_material", "the deck defines no *MATERIAL")
+                .with_help("diagnosis adds physics to a material: define one with *MATERIAL, NAME="),
+            &sources,
+        ));
+    };
+    // Recordings, each checked against what the deck outputs.
+    let mut originals: Vec<Recording> = Vec::new();
+    let mut rendered = String::new();
+    for r in &job.recordings {
+        match crate::post::recording::read(&r.path) {
+            Ok(rec) => {
+                if let Err(text) = check_columns(job, r, &rec, remap(r.origin, args_id), &mut diagnostics) {
+                    rendered.push_str(&text);
+                }
+                originals.push(rec);
+            }
+            Err(e) => rendered.push_str(&e.render(false)),
+        }
+    }
+    if !diagnostics.is_empty() || !rendered.is_empty() {
+        return Err(Box::new(Failure {
+            diagnostics,
+            sources,
+            rendered,
+        }));
+    }
+    let work = job.out.join("work");
+    let io = |e: std::io::Error, what: &Path| {
+        failure(
+            Diagnostic::error(
+                "tread::diagnose::write",
+                format!("cannot write {}: {e}", what.display()),
+            )
+            .with_help("check that the output folder can be created and written"),
+            &sources,
+        )
+    };
+    std::fs::create_dir_all(&work).map_err(|e| io(e, &work))?;
+    // The split.
+    let (cases, roles, split) = split_cases(job, &originals, &work).map_err(|e| io(e, &work))?;
+    let evidence = evidence(&model, &originals);
+    let run = |name: &str,
+               deck_path: &Path,
+               specs: &[ParameterSpec],
+               labels: &[(String, String)]|
+     -> Result<(calibrate::Calibration, Score, Vec<(String, f64)>), Box<Failure>> {
+        let out = work.join(name.replace('+', "_"));
+        let _ = std::fs::create_dir_all(&out);
+        let cjob = calibrate::Job {
+            deck: deck_path.to_path_buf(),
+            set: job.set.clone(),
+            cases: cases.clone(),
+            fit: specs.to_vec(),
+            dependent: None,
+            reference_stress: None,
+            driver: calibrate::simulate::Driver::Auto,
+            increments: None,
+            options: Default::default(),
+            out: Some(out),
+            plots: false,
+            arguments: job.arguments.clone(),
+        };
+        let c = calibrate::calibrate(&cjob, None)?;
+        let score = score_of(&c, &roles);
+        let params = c
+            .result
+            .names
+            .iter()
+            .zip(&c.result.values)
+            .map(|(n, v)| {
+                let label = labels
+                    .iter()
+                    .find(|(a, _)| a.eq_ignore_ascii_case(n))
+                    .map(|(_, l)| l.clone())
+                    .unwrap_or_else(|| n.clone());
+                (label, *v)
+            })
+            .collect();
+        Ok((c, score, params))
+    };
+    // 1. The model as given.
+    progress("fitting the model as given");
+    let t = std::time::Instant::now();
+    let (base_cal, base_score, base_params) = run("as_given", &job.deck, &specs, &[])?;
+    let base = Hypothesis {
+        physics: "as given".into(),
+        signature: String::new(),
+        status: Status::Evaluated,
+        summary: format!("the deck as given, {} refitted", fit.iter().map(|f| f.0.as_str()).collect::<Vec<_>>().join(", ")),
+        params: base_params,
+        score: Some(base_score.clone()),
+        deck: Some(base_cal.deck.clone()),
+        curves: base_cal.result.curves.clone(),
+        seconds: t.elapsed().as_secs_f64(),
+        augmentation: Vec::new(),
+    };
+    let columns: Vec<(Vec<String>, Option<String>)> = (0..originals.len())
+        .map(|i| {
+            let k = roles.iter().position(|r| r.original == i).unwrap_or(0);
+            (base_cal.cases[k].columns.clone(), base_cal.cases[k].x.clone())
+        })
+        .collect();
+    // 2. Locate.
+    progress("locating the mismatch");
+    let before = signals(&originals, &columns, &roles, &base.curves);
+    let mut regions = Vec::new();
+    for s in &before {
+        regions.extend(locate::split(s));
+    }
+    let noise = locate::pooled_noise(&before.iter().map(|s| s.residual.as_slice()).collect::<Vec<_>>());
+    let mismatch = if noise.white {
+        Vec::new()
+    } else {
+        locate::concentrated(&regions, 8)
+    };
+    // 3. Explain: each candidate.
+    let target = Target {
+        deck: &deck,
+        model: &model,
+        material,
+    };
+    let mut hypotheses = Vec::new();
+    for c in candidates::all() {
+        progress(&format!("candidate {}", c.name()));
+        let offer = c.augment(&target, &evidence);
+        let h = evaluate(
+            c.name(),
+            c.signature(),
+            match offer {
+                Offer::Augment(a) => Ok(vec![a]),
+                Offer::NotApplicable(r) => Err(Status::NotApplicable(r)),
+                Offer::NotImplemented(r) => Err(Status::NotEvaluated(r)),
+            },
+            &deck,
+            &job.deck,
+            &work,
+            &specs,
+            &run,
+        );
+        hypotheses.push(h);
+    }
+    let scores: Vec<Option<Score>> = hypotheses.iter().map(|h| h.score.clone()).collect();
+    let mut decision = score::decide(&base_score, &scores, noise.sigma, noise.white);
+    // Pairs, when no single candidate explains a systematic residual.
+    if !matches!(decision, Decision::Physics { .. } | Decision::None { .. }) {
+        let mut improving: Vec<usize> = (0..hypotheses.len())
+            .filter(|&i| {
+                hypotheses[i]
+                    .score
+                    .as_ref()
+                    .is_some_and(|s| s.heldout_nrmse < base_score.heldout_nrmse)
+            })
+            .collect();
+        improving.sort_by(|&a, &b| {
+            let h = |i: usize| hypotheses[i].score.as_ref().map_or(f64::INFINITY, |s| s.heldout_nrmse);
+            h(a).partial_cmp(&h(b)).unwrap_or(std::cmp::Ordering::Equal)
+        });
+        improving.truncate(3);
+        let mut pairs = Vec::new();
+        for (x, &a) in improving.iter().enumerate() {
+            for &b in &improving[x + 1..] {
+                let name = format!("{}+{}", hypotheses[a].physics, hypotheses[b].physics);
+                progress(&format!("candidate {name}"));
+                let mut aug = hypotheses[a].augmentation.clone();
+                aug.extend(hypotheses[b].augmentation.clone());
+                let signature = format!("{}; {}", hypotheses[a].signature, hypotheses[b].signature);
+                pairs.push(evaluate(&name, &signature, Ok(aug), &deck, &job.deck, &work, &specs, &run));
+            }
+        }
+        if !pairs.is_empty() {
+            hypotheses.extend(pairs);
+            let scores: Vec<Option<Score>> = hypotheses.iter().map(|h| h.score.clone()).collect();
+            decision = score::decide(&base_score, &scores, noise.sigma, noise.white);
+        }
+    }
+    // 4. Show.
+    progress("writing the report");
+    let winner = match &decision {
+        Decision::Physics { winner, .. } => Some(*winner),
+        _ => None,
+    };
+    let chosen = winner.map_or(&base, |w| &hypotheses[w]);
+    let after = signals(&originals, &columns, &roles, &chosen.curves);
+    let region_metrics = mismatch
+        .iter()
+        .filter_map(|r| {
+            let k = before.iter().position(|s| s.name == r.signal)?;
+            Some(RegionMetrics {
+                signal: r.signal.clone(),
+                place: r.place.clone(),
+                before_nrmse: masked_rms(&before[k].residual, &r.mask),
+                after_nrmse: masked_rms(&after[k].residual, &r.mask),
+            })
+        })
+        .collect();
+    let diagnosed_deck = job.out.join("diagnosed.inp");
+    if let Some(p) = &chosen.deck {
+        std::fs::copy(p, &diagnosed_deck).map_err(|e| io(e, &diagnosed_deck))?;
+    }
+    let verdict = verdict(&decision, &base_score, &hypotheses, &noise, &mismatch, &regions, &split);
+    let mut d = Diagnosis {
+        verdict,
+        split,
+        free_parameters: fit.iter().map(|f| f.0.clone()).collect(),
+        material: model.materials.list[material].name.clone(),
+        evidence,
+        noise,
+        mismatch,
+        regions,
+        base,
+        hypotheses,
+        winner,
+        before,
+        after,
+        region_metrics,
+        diagnosed_deck,
+        out: job.out.clone(),
+        plots: Vec::new(),
+        seconds: 0.0,
+        recordings: originals
+            .iter()
+            .zip(&columns)
+            .map(|(r, c)| (r.name.clone(), c.1.clone()))
+            .collect(),
+    };
+    d.plots = report::plots(&d, &originals);
+    d.seconds = clock.elapsed().as_secs_f64();
+    report::write(&d).map_err(|e| io(e, &job.out))?;
+    Ok(d)
+}
+
+/// Augment, write and refit one hypothesis.
+#[allow(clippy::too_many_arguments)]
+fn evaluate(
+    name: &str,
+    signature: &str,
+    augmentation: Result<Vec<Augmentation>, Status>,
+    deck: &Deck,
+    deck_path: &Path,
+    work: &Path,
+    specs: &[ParameterSpec],
+    run: &dyn Fn(
+        &str,
+        &Path,
+        &[ParameterSpec],
+        &[(String, String)],
+    ) -> Result<(calibrate::Calibration, Score, Vec<(String, f64)>), Box<Failure>>,
+) -> Hypothesis {
+    let t = std::time::Instant::now();
+    let mut h = Hypothesis {
+        physics: name.to_string(),
+        signature: signature.to_string(),
+        status: Status::Evaluated,
+        summary: String::new(),
+        params: Vec::new(),
+        score: None,
+        deck: None,
+        curves: Vec::new(),
+        seconds: 0.0,
+        augmentation: Vec::new(),
+    };
+    let augs = match augmentation {
+        Ok(a) => a,
+        Err(status) => {
+            h.status = status;
+            return h;
+        }
+    };
+    h.summary = augs.iter().map(|a| a.summary.as_str()).collect::<Vec<_>>().join("; ");
+    h.augmentation = augs.clone();
+    let material = deck
+        .blocks
+        .iter()
+        .find(|b| b.key == "MATERIAL")
+        .and_then(|b| b.value("NAME").map(|v| v.text.clone()));
+    let text = (|| -> Result<String, String> {
+        let mut edit = crate::deck::edit::DeckEdit::new(deck);
+        for a in &augs {
+            for (span, t) in &a.replacements {
+                edit.replace(*span, t.clone());
+            }
+            if !a.lines.is_empty() {
+                let m = a
+                    .constants
+                    .first()
+                    .and_then(|c| c.address.split('.').next().map(str::to_string))
+                    .or_else(|| material.clone())
+                    .ok_or("no material")?;
+                edit.append_to_material(&m, &a.lines).map_err(|e| e.to_string())?;
+            }
+        }
+        edit.apply_main().map_err(|e| e.to_string())
+    })();
+    let text = match text {
+        Ok(t) => t,
+        Err(e) => {
+            h.status = Status::NotEvaluated(format!("the deck cannot be augmented: {e}"));
+            return h;
+        }
+    };
+    let folder = work.join(name.replace('+', "_"));
+    let _ = std::fs::create_dir_all(&folder);
+    let stem = crate::job_name(deck_path);
+    let path = folder.join(format!("{stem}.inp"));
+    if let Err(e) = std::fs::write(&path, text) {
+        h.status = Status::NotEvaluated(format!("cannot write {}: {e}", path.display()));
+        return h;
+    }
+    let mut all = specs.to_vec();
+    let mut labels = Vec::new();
+    for a in &augs {
+        for c in &a.constants {
+            let Ok(mut s) = ParameterSpec::new(&c.address) else {
+                continue;
+            };
+            s.lower = c.lower;
+            s.upper = c.upper;
+            s.log = c.log;
+            labels.push((c.address.clone(), c.label.to_string()));
+            all.push(s);
+        }
+    }
+    match run(name, &path, &all, &labels) {
+        Ok((c, score, params)) => {
+            h.params = params;
+            h.score = Some(score);
+            h.deck = Some(c.deck.clone());
+            h.curves = c.result.curves;
+        }
+        Err(f) => h.status = Status::NotEvaluated(reason(&f)),
+    }
+    h.seconds = t.elapsed().as_secs_f64();
+    h
+}
+
+fn target_material(deck: &Deck, model: &Model, fit: &[(String, Option<Span>)]) -> Option<usize> {
+    if model.materials.list.is_empty() {
+        return None;
+    }
+    if let Ok(t) = crate::calibrate::homogeneous::HomogeneousTest::recognise(model, None) {
+        return Some(t.material);
+    }
+    // The material whose data lines use a fitted parameter.
+    let mut current: Option<String> = None;
+    for b in &deck.blocks {
+        if b.key == "MATERIAL" {
+            current = b.value("NAME").map(|v| v.label_key());
+            continue;
+        }
+        if !crate::keywords::registry::is_material_option(&b.key) {
+            current = None;
+        }
+        let Some(m) = &current else { continue };
+        let uses = b.data.iter().any(|l| {
+            let raw = deck.sources.text(l.span).to_ascii_uppercase();
+            fit.iter()
+                .any(|(n, _)| raw.contains(&format!("<{}>", n.to_ascii_uppercase())))
+        });
+        if uses {
+            if let Some(i) = model.materials.list.iter().position(|x| &x.key == m) {
+                return Some(i);
+            }
+        }
+    }
+    Some(0)
+}
+
+/// A recording must have a column the deck outputs (checked before any fit, so that the
+/// diagnostic points at the user's file).
+fn check_columns(
+    job: &Job,
+    spec: &RecordingSpec,
+    rec: &Recording,
+    origin: Option<Span>,
+    diagnostics: &mut Vec<Diagnostic>,
+) -> Result<(), String> {
+    let mut overrides = job.set.clone();
+    for (k, v) in &spec.set {
+        overrides.retain(|(n, _)| !n.eq_ignore_ascii_case(k));
+        overrides.push((k.clone(), v.clone()));
+    }
+    let (_, model, diags) = crate::load(&job.deck, &ReadOptions { overrides });
+    if diags.has_errors() {
+        return Ok(()); // the calibration reports the deck's errors with this case
+    }
+    let available: Vec<String> = match crate::calibrate::homogeneous::HomogeneousTest::recognise(&model, None) {
+        Ok(t) => t.names().map(str::to_string).collect(),
+        // An FE deck's series are known only after a run: the calibration checks them.
+        Err(_) => Vec::new(),
+    };
+    if available.is_empty() || rec.columns.iter().any(|c| available.iter().any(|a| a.eq_ignore_ascii_case(&c.name))) {
+        return Ok(());
+    }
+    let mut shown: Vec<&str> = available.iter().map(String::as_str).filter(|n| !n.contains("@node:")).collect();
+    if shown.is_empty() {
+        shown = available.iter().map(String::as_str).collect();
+    }
+    shown.truncate(12);
+    let d = Diagnostic::error(
+        "tread::diagnose::no_matching_column",
+        format!("{}: no column of the recording is a history output of the deck", rec.name),
+    )
+    .with_help(format!(
+        "name the columns like the deck's history output ({}); the recording has: {}",
+        shown.join(", "),
+        rec.columns.iter().map(|c| c.name.as_str()).collect::<Vec<_>>().join(", ")
+    ));
+    let header = rec.columns.first().and_then(|c| c.header);
+    match (header, &rec.source) {
+        (Some(h), Some(src)) => Err(crate::diag::render(
+            &[&d.with_label(h, "the columns start here")],
+            &src.source_map(),
+            false,
+        )),
+        _ => {
+            diagnostics.push(match origin {
+                Some(s) => d.with_label(s, "this recording"),
+                None => d,
+            });
+            Ok(())
+        }
+    }
+}
+
+/// The calibration cases and the split: with two recordings or more the last is held out;
+/// with one, its last third (from the first drive maximum at or after 2/3 of its time).
+fn split_cases(
+    job: &Job,
+    originals: &[Recording],
+    work: &Path,
+) -> std::io::Result<(Vec<CaseSpec>, Vec<Role>, String)> {
+    let mut cases = Vec::new();
+    let mut roles = Vec::new();
+    let n = job.recordings.len();
+    if n >= 2 {
+        for (i, r) in job.recordings.iter().enumerate() {
+            let mut c = CaseSpec::new(&r.path);
+            c.set = r.set.clone();
+            c.origin = r.origin;
+            let heldout = i + 1 == n;
+            if heldout {
+                c.weight = 0.0;
+            }
+            cases.push(c);
+            roles.push(Role { original: i, heldout });
+        }
+        let text = format!(
+            "fit on {}; held out: {} (not fitted to, predicted with the fitted values)",
+            job.recordings[..n - 1]
+                .iter()
+                .map(|r| originals_name(r))
+                .collect::<Vec<_>>()
+                .join(", "),
+            originals_name(&job.recordings[n - 1])
+        );
+        return Ok((cases, roles, text));
+    }
+    let rec = &originals[0];
+    let spec = &job.recordings[0];
+    let m = rec.time.len();
+    let (t0, t1) = (rec.time[0], rec.time[m.saturating_sub(1)]);
+    let cut_time = t0 + (t1 - t0) * 2.0 / 3.0;
+    let mut cut = rec.time.partition_point(|&t| t < cut_time).clamp(1, m.saturating_sub(1).max(1));
+    // Prefer a cycle boundary: the first maximum of a displacement column after 2/3.
+    if let Some(x) = rec.columns.iter().find(|c| is_displacement(&c.name)) {
+        let range = x.values.iter().fold(f64::NEG_INFINITY, |a, v| a.max(*v))
+            - x.values.iter().fold(f64::INFINITY, |a, v| a.min(*v));
+        if let Some(r) = crate::post::signal::reversals(&rec.time, &x.values, 0.1 * range)
+            .into_iter()
+            .find(|r| r.index >= cut && r.index + 10 < m)
+        {
+            cut = r.index;
+        }
+    }
+    let part = |a: usize, b: usize| {
+        let mut r = rec.clone();
+        r.time = rec.time[a..b].to_vec();
+        for (c, o) in r.columns.iter_mut().zip(&rec.columns) {
+            c.values = o.values[a..b].to_vec();
+        }
+        r
+    };
+    let stem = Path::new(&spec.path)
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "recording".into());
+    for (label, a, b, heldout) in [("fit", 0, cut, false), ("heldout", cut, m, true)] {
+        let path = work.join(format!("{stem}.{label}.csv"));
+        let file = std::fs::File::create(&path)?;
+        part(a, b).write_csv(std::io::BufWriter::new(file))?;
+        let mut c = CaseSpec::new(&path.display().to_string());
+        c.name = format!("{} ({label})", rec.name);
+        c.set = spec.set.clone();
+        c.origin = spec.origin;
+        if heldout {
+            c.weight = 0.0;
+        }
+        cases.push(c);
+        roles.push(Role { original: 0, heldout });
+    }
+    let text = format!(
+        "one recording: fit on t = {} … {}, held out t = {} … {} (the last third, from a drive maximum)",
+        crate::post::signal::format_number(t0),
+        crate::post::signal::format_number(rec.time[cut.saturating_sub(1)]),
+        crate::post::signal::format_number(rec.time[cut]),
+        crate::post::signal::format_number(t1),
+    );
+    Ok((cases, roles, text))
+}
+
+fn originals_name(r: &RecordingSpec) -> String {
+    let name = Path::new(&r.path)
+        .file_name()
+        .map(|f| f.to_string_lossy().into_owned())
+        .unwrap_or_else(|| r.path.clone());
+    if r.set.is_empty() {
+        name
+    } else {
+        format!(
+            "{name} ({})",
+            r.set
+                .iter()
+                .map(|(k, v)| format!("{k}={v}"))
+                .collect::<Vec<_>>()
+                .join(", ")
+        )
+    }
+}
+
+pub(crate) fn is_displacement(name: &str) -> bool {
+    let base = name.split('@').next().unwrap_or(name);
+    base.len() == 2 && base.starts_with(['U', 'u']) && base[1..].chars().all(|c| c.is_ascii_digit())
+}
+
+/// Fit and held-out NRMSE (root mean square over the cases of each role) and the BIC on
+/// the fit cases.
+fn score_of(c: &calibrate::Calibration, roles: &[Role]) -> Score {
+    let mut fit = (0.0, 0usize);
+    let mut held = (0.0, 0usize);
+    let mut rss = 0.0;
+    let mut n = 0usize;
+    for (m, role) in c.result.metrics.iter().zip(roles) {
+        if role.heldout {
+            held.0 += m.nrmse * m.nrmse;
+            held.1 += 1;
+        } else {
+            fit.0 += m.nrmse * m.nrmse;
+            fit.1 += 1;
+            for col in &m.columns {
+                rss += col.samples as f64 * col.nrmse * col.nrmse;
+                n += col.samples;
+            }
+        }
+    }
+    let k = c.result.names.len();
+    Score {
+        fit_nrmse: (fit.0 / fit.1.max(1) as f64).sqrt(),
+        heldout_nrmse: (held.0 / held.1.max(1) as f64).sqrt(),
+        bic: score::bic(rss, n, k),
+        k,
+        n,
+    }
+}
+
+/// The residual signals of every original recording for fitted curves (per case).
+fn signals(
+    originals: &[Recording],
+    columns: &[(Vec<String>, Option<String>)],
+    roles: &[Role],
+    curves: &[Curves],
+) -> Vec<Signal> {
+    let mut out = Vec::new();
+    for (i, rec) in originals.iter().enumerate() {
+        let Some(k) = roles.iter().position(|r| r.original == i) else {
+            continue;
+        };
+        let Some(c) = curves.get(k) else { continue };
+        let drive = columns[i]
+            .1
+            .as_ref()
+            .and_then(|x| rec.column(x))
+            .map(|c| c.values.clone());
+        for name in &columns[i].0 {
+            let Some(col) = rec.column(name) else { continue };
+            let Some(sim) = c.get(name) else { continue };
+            let lo = col.values.iter().fold(f64::INFINITY, |a, v| a.min(*v));
+            let hi = col.values.iter().fold(f64::NEG_INFINITY, |a, v| a.max(*v));
+            let range = if hi > lo { hi - lo } else { lo.abs().max(1e-300) };
+            let residual = rec
+                .time
+                .iter()
+                .zip(&col.values)
+                .map(|(&t, &y)| {
+                    crate::post::signal::interpolate(&c.time, sim, t)
+                        .map_or(f64::NAN, |s| (s - y) / range)
+                })
+                .collect();
+            out.push(Signal {
+                name: format!("{}: {}", rec.name, col.name),
+                time: rec.time.clone(),
+                recorded: col.values.clone(),
+                residual,
+                drive: drive.clone(),
+            });
+        }
+    }
+    out
+}
+
+fn masked_rms(r: &[f64], mask: &[bool]) -> f64 {
+    let v: Vec<f64> = r
+        .iter()
+        .zip(mask)
+        .filter(|(v, m)| **m && v.is_finite())
+        .map(|(v, _)| v * v)
+        .collect();
+    (v.iter().sum::<f64>() / v.len().max(1) as f64).sqrt()
+}
+
+/// Scales for start values: period, holds, loop ratio, stress and strain.
+fn evidence(model: &Model, originals: &[Recording]) -> Evidence {
+    let mut log_period = 0.0;
+    let mut periods = 0usize;
+    let mut hold: Option<f64> = None;
+    let mut loop_ratio: f64 = 0.0;
+    let mut stress: f64 = 0.0;
+    let mut strain: f64 = 0.0;
+    for rec in originals {
+        let n = rec.time.len();
+        if n < 3 {
+            continue;
+        }
+        let duration = rec.time[n - 1] - rec.time[0];
+        let x = rec.columns.iter().find(|c| is_displacement(&c.name));
+        let y = rec.columns.iter().find(|c| !is_displacement(&c.name));
+        let half = |v: &[f64]| {
+            0.5 * (v.iter().fold(f64::NEG_INFINITY, |a, b| a.max(*b))
+                - v.iter().fold(f64::INFINITY, |a, b| a.min(*b)))
+        };
+        let mut period = duration;
+        if let Some(x) = x {
+            let xa = half(&x.values);
+            let maxima: Vec<f64> = crate::post::signal::reversals(&rec.time, &x.values, 0.2 * xa)
+                .into_iter()
+                .filter(|r| matches!(r.kind, crate::post::signal::Turn::Max))
+                .map(|r| r.time)
+                .collect();
+            if maxima.len() >= 2 {
+                period = (maxima[maxima.len() - 1] - maxima[0]) / (maxima.len() - 1) as f64;
+            } else if maxima.len() == 1 {
+                period = 2.0 * (maxima[0] - rec.time[0]);
+            }
+            // Holds: runs where the drive stays within 0.1 % of its range.
+            let tol = 2e-3 * xa;
+            let mut start = 0;
+            for i in 1..=n {
+                if i == n || (x.values[i] - x.values[start]).abs() > tol {
+                    let len = rec.time[i - 1] - rec.time[start];
+                    if i - start >= 5 && len > hold.unwrap_or(0.0) {
+                        hold = Some(len);
+                    }
+                    start = i;
+                }
+            }
+            let axis = x.name.as_bytes().get(1).map(|b| (b - b'1') as usize).unwrap_or(2).min(2);
+            let (lo, hi) = model.mesh.nodes.coords.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), c| (l.min(c[axis]), h.max(c[axis])));
+            if hi > lo {
+                strain = strain.max(xa / (hi - lo));
+            }
+            if let Some(y) = y {
+                let ya = half(&y.values);
+                let area: f64 = x.values.windows(2).zip(y.values.windows(2)).map(|(a, b)| 0.5 * (b[0] + b[1]) * (a[1] - a[0])).sum();
+                let cycles = (duration / period).max(1.0);
+                if xa > 0.0 && ya > 0.0 {
+                    loop_ratio = loop_ratio.max(area.abs() / (cycles * std::f64::consts::PI * xa * ya));
+                }
+            }
+        }
+        if let Some(y) = y {
+            let ya = 0.5 * (y.values.iter().fold(f64::NEG_INFINITY, |a, b| a.max(*b)) - y.values.iter().fold(f64::INFINITY, |a, b| a.min(*b)));
+            stress = stress.max(ya / face_area(model, &y.name));
+        }
+        if period > 0.0 {
+            log_period += period.ln();
+            periods += 1;
+        }
+    }
+    Evidence {
+        period: if periods > 0 { (log_period / periods as f64).exp() } else { 1.0 },
+        hold,
+        loop_ratio,
+        stress: if stress > 0.0 { stress } else { 1.0 },
+        strain: if strain > 0.0 { strain } else { 0.1 },
+    }
+}
+
+/// The area of the face a force column is measured on (`RF3@TOP`: the extent of set TOP
+/// across axis 3), 1 when unknown.
+fn face_area(model: &Model, column: &str) -> f64 {
+    let Some((var, set)) = column.split_once('@') else {
+        return 1.0;
+    };
+    let axis = var.chars().last().and_then(|c| c.to_digit(10)).map(|d| d as usize).filter(|d| (1..=3).contains(d)).map(|d| d - 1);
+    let Some(axis) = axis else { return 1.0 };
+    let Some(set) = model.mesh.nsets.get(&crate::deck::normalize::label_key(set)) else {
+        return 1.0;
+    };
+    let coords: Vec<[f64; 3]> = set.members.iter().filter_map(|&n| model.mesh.nodes.coords.get(n as usize).copied()).collect();
+    let extent = |k: usize| {
+        coords.iter().fold(f64::NEG_INFINITY, |a, c| a.max(c[k])) - coords.iter().fold(f64::INFINITY, |a, c| a.min(c[k]))
+    };
+    let area: f64 = (0..3).filter(|&k| k != axis).map(extent).product();
+    if area.is_finite() && area > 0.0 {
+        area
+    } else {
+        1.0
+    }
+}
+
+/// The verdict in words.
+fn verdict(
+    decision: &Decision,
+    base: &Score,
+    hypotheses: &[Hypothesis],
+    noise: &Noise,
+    mismatch: &[Region],
+    regions: &[Region],
+    split: &str,
+) -> Verdict {
+    let pct = |x: f64| format!("{:.2} %", 100.0 * x);
+    let place = match mismatch.first() {
+        Some(r) => format!(
+            "the residual of the model as given concentrated in {} of {} ({:.0} % of its energy where white noise would put {:.0} %)",
+            r.place,
+            r.signal,
+            100.0 * r.share,
+            100.0 * r.expected
+        ),
+        None => "the residual of the model as given was spread evenly".to_string(),
+    };
+    match decision {
+        Decision::Physics {
+            winner,
+            runner_up,
+            confidence,
+        } => {
+            let h = &hypotheses[*winner];
+            let s = h.score.as_ref().expect("evaluated");
+            let runner = runner_up
+                .map(|r| {
+                    let x = &hypotheses[r];
+                    format!(
+                        "; the runner-up {} reached {}",
+                        x.physics,
+                        x.score.as_ref().map_or("-".into(), |s| pct(s.heldout_nrmse))
+                    )
+                })
+                .unwrap_or_default();
+            Verdict {
+                physics: h.physics.clone(),
+                confidence: *confidence,
+                explanation: format!(
+                    "The model leaves out {} ({}). {place}. Adding it ({}) and refitting lowers the held-out NRMSE from {} to {} and the BIC by {:.0}{runner} (split: {split}; noise level {}).",
+                    h.physics, h.signature, h.summary, pct(base.heldout_nrmse), pct(s.heldout_nrmse), base.bic - s.bic, pct(noise.sigma)
+                ),
+            }
+        }
+        Decision::None { confidence } => Verdict {
+            physics: "none".into(),
+            confidence: *confidence,
+            explanation: format!(
+                "Nothing is missing that the data can show: after refitting, the residual is {} (lag-one autocorrelation {:.3}, threshold {:.3}) at the noise level {} (held-out NRMSE {}, fit NRMSE {}); no candidate lowers the held-out error with clear evidence.",
+                if noise.white { "white" } else { "close to the noise" },
+                noise.lag1,
+                noise.threshold,
+                pct(noise.sigma),
+                pct(base.heldout_nrmse),
+                pct(base.fit_nrmse)
+            ),
+        },
+        Decision::Unexplained { confidence, tied } => {
+            let signature = signature_words(regions);
+            let tie = if tied.len() >= 2 {
+                format!(
+                    " {} and {} both lower it, by amounts too close to tell apart.",
+                    hypotheses[tied[0]].physics, hypotheses[tied[1]].physics
+                )
+            } else {
+                " No candidate (nor pair) removes it with clear evidence on the held-out data.".into()
+            };
+            Verdict {
+                physics: "unexplained".into(),
+                confidence: *confidence,
+                explanation: format!(
+                    "The residual is systematic (lag-one autocorrelation {:.2}; held-out NRMSE {} against the noise level {}): {place}. Its signature: {signature}.{tie}",
+                    noise.lag1,
+                    pct(base.heldout_nrmse),
+                    pct(noise.sigma)
+                ),
+            }
+        }
+    }
+}
+
+/// The residual's signature from the splits, in words.
+fn signature_words(regions: &[Region]) -> String {
+    let mut words = Vec::new();
+    let find = |p: &str| regions.iter().filter(|r| r.place.starts_with(p)).collect::<Vec<_>>();
+    let load = find("loading");
+    let unload = find("unloading");
+    let ls: f64 = load.iter().map(|r| r.share).sum::<f64>() / load.len().max(1) as f64;
+    let us: f64 = unload.iter().map(|r| r.share).sum::<f64>() / unload.len().max(1) as f64;
+    if !load.is_empty() && !unload.is_empty() {
+        words.push(format!(
+            "{:.0} % of it on loading and {:.0} % on unloading branches",
+            100.0 * ls,
+            100.0 * us
+        ));
+    }
+    let top = find("amplitude 75");
+    if !top.is_empty() {
+        let s = top.iter().map(|r| r.share).sum::<f64>() / top.len() as f64;
+        let e = top.iter().map(|r| r.expected).sum::<f64>() / top.len() as f64;
+        words.push(format!(
+            "{:.0} % at the top quarter of the amplitude (which holds {:.0} % of the samples)",
+            100.0 * s,
+            100.0 * e
+        ));
+    }
+    let first = find("cycle 1");
+    if !first.is_empty() {
+        let s = first.iter().map(|r| r.share).sum::<f64>() / first.len() as f64;
+        let e = first.iter().map(|r| r.expected).sum::<f64>() / first.len() as f64;
+        words.push(format!("{:.0} % in the first loading ({:.0} % of the samples)", 100.0 * s, 100.0 * e));
+    }
+    let low = find("frequency band ≤");
+    if !low.is_empty() {
+        let s = low.iter().map(|r| r.share).sum::<f64>() / low.len() as f64;
+        words.push(format!("{:.0} % of its power at the drive's fundamental", 100.0 * s));
+    }
+    if words.is_empty() {
+        "no split stands out".into()
+    } else {
+        words.join("; ")
+    }
+}
