@@ -206,8 +206,9 @@ fn tread(args: &[&str]) -> (i32, String, String) {
 /// outputs, a recording that cannot be read.
 #[test]
 fn unusable_input_renders_reviewed_diagnostics() {
-    let out = tempfile::tempdir().unwrap();
-    let o = out.path().display().to_string();
+    // A fixed relative folder: the command line is part of the snapshots (nothing is
+    // written there: every case fails before the output is made).
+    let o = "target/diagnose-snapshot-out".to_string();
     let rec = "tests/data/calibrate/loop.csv";
     let cases: [(&str, Vec<&str>); 4] = [
         (
@@ -233,4 +234,37 @@ fn unusable_input_renders_reviewed_diagnostics() {
         assert!(!stderr.contains("panicked"), "{name}: {stderr}");
         insta::assert_snapshot!(format!("diagnose_{name}"), stderr);
     }
+}
+
+/// Benchmark (issue 6, speed; not a requirement test, run with `--ignored`): a
+/// material-point case with three recordings (0.1, 1 and 5 Hz loops with hysteresis, 0.5 %
+/// noise) and every candidate, timed; the goal is under 30 s on 2 cores.
+#[test]
+#[ignore]
+fn bench_three_recordings_all_candidates() {
+    let dir = tempfile::tempdir().unwrap();
+    let truth = root().join(TRUTH);
+    let mut specs = Vec::new();
+    for (k, f) in ["0.1", "1", "5"].iter().enumerate() {
+        let path = dir.path().join(format!("loop_{f}Hz.csv"));
+        recording(&truth, &[("freq", f)], 0.005, 20 + k as u64, &path);
+        specs.push(spec(&path, f));
+    }
+    let clock = std::time::Instant::now();
+    let d = diagnose(&job(specs, &dir.path().join("out")), &|_| {}).unwrap();
+    eprintln!(
+        "verdict {} in {:.2} s (threads: {})",
+        d.verdict.physics,
+        clock.elapsed().as_secs_f64(),
+        rayon::current_num_threads()
+    );
+    for h in std::iter::once(&d.base).chain(&d.hypotheses) {
+        eprintln!(
+            "  {:<28} {:>6.2} s  held-out {:?}",
+            h.physics,
+            h.seconds,
+            h.score.as_ref().map(|s| s.heldout_nrmse)
+        );
+    }
+    assert_eq!(d.verdict.physics, "hysteresis");
 }

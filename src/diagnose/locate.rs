@@ -14,10 +14,11 @@
 //!
 //! For each region the *share* (its part of Σ r²) is set beside its *expected* share (its
 //! part of the samples, or of the spectrum's bins): a white residual has share ≈ expected
-//! everywhere, a systematic one concentrates. The noise level is estimated from successive
-//! differences, σ̂² = Σ (r_{i+1} − r_i)² / (2 (N − 1)), which white noise of variance σ²
-//! satisfies in expectation while a residual that is smooth on the sampling scale hardly
-//! contributes; whiteness is judged by the lag-one autocorrelation ρ₁ (≈ 0 ± 1/√N for
+//! everywhere, a systematic one concentrates. The noise level is estimated from second
+//! differences, σ̂² = Σ (r_{i+1} − 2 r_i + r_{i−1})² / (6 (N − 2)), which white noise of
+//! variance σ² satisfies in expectation (the weights 1, −2, 1 have squares summing to 6)
+//! while a residual that is smooth on the sampling scale contributes only O(h⁴);
+//! whiteness is judged by the lag-one autocorrelation ρ₁ (≈ 0 ± 1/√N for
 //! white noise, → 1 for a smooth systematic residual): white when |ρ₁| ≤ max(3/√N, 0.1)
 //! (Box and Jenkins, *Time Series Analysis*, §2.1.6: the large-lag standard error 1/√N).
 
@@ -81,7 +82,7 @@ impl Region {
 /// The noise estimate of a residual.
 #[derive(Clone, Copy, Debug, Serialize, PartialEq)]
 pub struct Noise {
-    /// σ̂ from successive differences (NRMSE scale).
+    /// σ̂ from second differences (NRMSE scale).
     pub sigma: f64,
     /// RMS of the residual.
     pub rms: f64,
@@ -107,8 +108,8 @@ pub fn noise(residual: &[f64]) -> Noise {
             samples: n,
         };
     }
-    let d2: f64 = r.windows(2).map(|w| (w[1] - w[0]).powi(2)).sum();
-    let sigma = (d2 / (2.0 * (n - 1) as f64)).sqrt();
+    let d2: f64 = r.windows(3).map(|w| (w[2] - 2.0 * w[1] + w[0]).powi(2)).sum();
+    let sigma = (d2 / (6.0 * (n - 2) as f64)).sqrt();
     let rms = (r.iter().map(|v| v * v).sum::<f64>() / n as f64).sqrt();
     let mean = r.iter().sum::<f64>() / n as f64;
     let var: f64 = r.iter().map(|v| (v - mean).powi(2)).sum();
@@ -138,8 +139,11 @@ pub fn pooled_noise(residuals: &[&[f64]]) -> Noise {
         if r.len() < 3 {
             continue;
         }
-        d2 += r.windows(2).map(|w| (w[1] - w[0]).powi(2)).sum::<f64>();
-        nd += r.len() - 1;
+        d2 += r
+            .windows(3)
+            .map(|w| (w[2] - 2.0 * w[1] + w[0]).powi(2))
+            .sum::<f64>();
+        nd += r.len() - 2;
         sum2 += r.iter().map(|v| v * v).sum::<f64>();
         n += r.len();
         let mean = r.iter().sum::<f64>() / r.len() as f64;
@@ -155,7 +159,7 @@ pub fn pooled_noise(residuals: &[&[f64]]) -> Noise {
     let lag1 = if var > 0.0 { cov / var } else { 0.0 };
     let threshold = (3.0 / (n as f64).sqrt()).max(0.1);
     Noise {
-        sigma: (d2 / (2.0 * nd as f64)).sqrt(),
+        sigma: (d2 / (6.0 * nd as f64)).sqrt(),
         rms: (sum2 / n as f64).sqrt(),
         lag1,
         threshold,

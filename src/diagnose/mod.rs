@@ -903,8 +903,11 @@ fn signals(
                         .map_or(f64::NAN, |s| (s - y) / range)
                 })
                 .collect();
+            let file = Path::new(&rec.name)
+                .file_name()
+                .map_or_else(|| rec.name.clone(), |f| f.to_string_lossy().into_owned());
             out.push(Signal {
-                name: format!("{}: {}", rec.name, col.name),
+                name: format!("{file}: {}", col.name),
                 time: rec.time.clone(),
                 recorded: col.values.clone(),
                 residual,

@@ -181,7 +181,10 @@ pub fn write(d: &Diagnosis) -> std::io::Result<()> {
 pub fn plots(d: &Diagnosis, originals: &[Recording]) -> Vec<PathBuf> {
     let mut out = Vec::new();
     for (i, rec) in originals.iter().enumerate() {
-        let prefix = format!("{}: ", rec.name);
+        let file = Path::new(&rec.name)
+            .file_name()
+            .map_or_else(|| rec.name.clone(), |f| f.to_string_lossy().into_owned());
+        let prefix = format!("{file}: ");
         let Some(k) = d.before.iter().position(|s| s.name.starts_with(&prefix)) else {
             continue;
         };
@@ -207,7 +210,7 @@ pub fn plots(d: &Diagnosis, originals: &[Recording]) -> Vec<PathBuf> {
             ("model as given".to_string(), pairs(&x, &simulated(before))),
             (after_label.clone(), pairs(&x, &simulated(after))),
         ];
-        let title = format!("{}: {column}", rec.name);
+        let title = format!("{file}: {column}");
         match draw(
             &overlay,
             &title,
