@@ -98,7 +98,11 @@ fn hysteresis_left_out_is_found_and_fixed() {
     recording(&truth, &[("freq", "1")], 0.005, 4, &fast);
     let out = dir.path().join("out");
     let clock = std::time::Instant::now();
-    let d = diagnose(&job(vec![spec(&slow, "0.1"), spec(&fast, "1")], &out), &|_| {}).unwrap();
+    let d = diagnose(
+        &job(vec![spec(&slow, "0.1"), spec(&fast, "1")], &out),
+        &|_| {},
+    )
+    .unwrap();
     let seconds = clock.elapsed().as_secs_f64();
     let before = d.base.score.clone().unwrap();
     let w = d.winner.expect("a verdict");
@@ -137,11 +141,23 @@ fn hysteresis_left_out_is_found_and_fixed() {
         .filter(|(x, y)| x != y)
         .map(|(x, y)| (*x, *y))
         .collect();
-    assert!(changed.iter().all(|(x, _)| x.starts_with("C10") || x.starts_with("D1")), "{changed:?}");
+    assert!(
+        changed
+            .iter()
+            .all(|(x, _)| x.starts_with("C10") || x.starts_with("D1")),
+        "{changed:?}"
+    );
     // The report.
     let json: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("report.json")).unwrap()).unwrap();
-    for key in ["verdict", "mismatch", "hypotheses", "before", "after", "diagnosed_deck"] {
+    for key in [
+        "verdict",
+        "mismatch",
+        "hypotheses",
+        "before",
+        "after",
+        "diagnosed_deck",
+    ] {
         assert!(json.get(key).is_some(), "{key}");
     }
     assert_eq!(json["diagnosed_deck"], "diagnosed.inp");
@@ -162,7 +178,11 @@ fn noise_only_gives_none_with_the_noise_level() {
     let s2 = recording(&base, &[("freq", "1"), ("C10", "0.5")], 0.01, 6, &fast);
     let expected = ((s1 * s1 + s2 * s2) / 2.0).sqrt();
     let out = dir.path().join("out");
-    let d = diagnose(&job(vec![spec(&slow, "0.1"), spec(&fast, "1")], &out), &|_| {}).unwrap();
+    let d = diagnose(
+        &job(vec![spec(&slow, "0.1"), spec(&fast, "1")], &out),
+        &|_| {},
+    )
+    .unwrap();
     eprintln!(
         "verdict {} ({:.2}); noise {:.5} (put in {:.5}); held-out {:.5}\n{}",
         d.verdict.physics,
@@ -213,12 +233,23 @@ fn unusable_input_renders_reviewed_diagnostics() {
     let cases: [(&str, Vec<&str>); 4] = [
         (
             "no_free_parameters",
-            vec!["tests/data/diagnose/literal_constants.inp", "--recording", rec],
+            vec![
+                "tests/data/diagnose/literal_constants.inp",
+                "--recording",
+                rec,
+            ],
         ),
-        ("unknown_fit", vec![BASE, "--recording", rec, "--fit", "C10,Q"]),
+        (
+            "unknown_fit",
+            vec![BASE, "--recording", rec, "--fit", "C10,Q"],
+        ),
         (
             "no_matching_column",
-            vec![BASE, "--recording", "tests/data/calibrate/wrong_columns.csv"],
+            vec![
+                BASE,
+                "--recording",
+                "tests/data/calibrate/wrong_columns.csv",
+            ],
         ),
         (
             "bad_recording",
@@ -260,10 +291,12 @@ fn bench_three_recordings_all_candidates() {
     );
     for h in std::iter::once(&d.base).chain(&d.hypotheses) {
         eprintln!(
-            "  {:<28} {:>6.2} s  held-out {:?}",
+            "  {:<28} {:>6.2} s  fit {:?} held-out {:?} {:?}",
             h.physics,
             h.seconds,
-            h.score.as_ref().map(|s| s.heldout_nrmse)
+            h.score.as_ref().map(|s| s.fit_nrmse),
+            h.score.as_ref().map(|s| s.heldout_nrmse),
+            h.params
         );
     }
     assert_eq!(d.verdict.physics, "hysteresis");

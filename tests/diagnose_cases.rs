@@ -23,7 +23,10 @@ struct Expect {
 
 /// The physics of a verdict as a sorted set (`hysteresis+compliance` = `compliance+hysteresis`).
 fn physics_set(v: &str) -> Vec<String> {
-    let mut s: Vec<String> = v.split('+').map(|p| p.trim().to_ascii_lowercase()).collect();
+    let mut s: Vec<String> = v
+        .split('+')
+        .map(|p| p.trim().to_ascii_lowercase())
+        .collect();
     s.sort();
     s
 }
@@ -53,7 +56,10 @@ fn run_case(folder: &Path) -> Result<String, String> {
     }
     let json: serde_json::Value = serde_json::from_slice(&result.stdout)
         .map_err(|e| format!("the JSON report does not parse: {e}"))?;
-    let verdict = json["verdict"]["physics"].as_str().unwrap_or("").to_string();
+    let verdict = json["verdict"]["physics"]
+        .as_str()
+        .unwrap_or("")
+        .to_string();
     let before = json["before"]["heldout_nrmse"].as_f64().unwrap_or(f64::NAN);
     let after = json["after"]["heldout_nrmse"].as_f64().unwrap_or(f64::NAN);
     let drop = (before - after) / before;
@@ -90,7 +96,11 @@ fn every_case_gives_its_verdict() {
     folders.sort();
     let mut failures = Vec::new();
     for f in &folders {
-        let name = f.file_name().unwrap_or_default().to_string_lossy().into_owned();
+        let name = f
+            .file_name()
+            .unwrap_or_default()
+            .to_string_lossy()
+            .into_owned();
         match run_case(f) {
             Ok(s) => eprintln!("{name}: ok: {s}"),
             Err(e) => {

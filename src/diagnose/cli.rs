@@ -84,7 +84,8 @@ fn split_pair(s: &str) -> Option<(String, String)> {
 fn job_of(args: &DiagnoseArgs, a: &Arguments) -> Result<Job, Vec<Diagnostic>> {
     let mut errors = Vec::new();
     let usage = |message: String, at: Option<Span>, help: &str| {
-        let d = Diagnostic::error("tread::diagnose::bad_argument", message).with_help(help.to_string());
+        let d =
+            Diagnostic::error("tread::diagnose::bad_argument", message).with_help(help.to_string());
         match at {
             Some(s) => d.with_label(s, "here"),
             None => d,
@@ -101,7 +102,11 @@ fn job_of(args: &DiagnoseArgs, a: &Arguments) -> Result<Job, Vec<Diagnostic>> {
     for s in &args.set {
         match split_pair(s) {
             Some(p) => job.set.push(p),
-            None => errors.push(usage(format!("--set {s}: write NAME=VALUE"), a.find("--set", s), "e.g. --set C10=0.5")),
+            None => errors.push(usage(
+                format!("--set {s}: write NAME=VALUE"),
+                a.find("--set", s),
+                "e.g. --set C10=0.5",
+            )),
         }
     }
     for r in &args.recordings {
@@ -195,9 +200,9 @@ pub fn run(args: &DiagnoseArgs) -> ExitCode {
             } else {
                 let chosen = d.winner.map_or(&d.base, |w| &d.hypotheses[w]);
                 let h = |x: &super::Hypothesis| {
-                    x.score
-                        .as_ref()
-                        .map_or("–".into(), |s| format!("{:.3} %", 100.0 * s.heldout_nrmse))
+                    x.score.as_ref().map_or("–".into(), |s| {
+                        format!("{:.3} %", 100.0 * s.heldout_nrmse)
+                    })
                 };
                 println!(
                     "verdict: {} (confidence {:.2})\n{}\nheld-out NRMSE: {} (as given) → {} ({})\nreport: {}\ndiagnosed deck: {}",

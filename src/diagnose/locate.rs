@@ -108,7 +108,10 @@ pub fn noise(residual: &[f64]) -> Noise {
             samples: n,
         };
     }
-    let d2: f64 = r.windows(3).map(|w| (w[2] - 2.0 * w[1] + w[0]).powi(2)).sum();
+    let d2: f64 = r
+        .windows(3)
+        .map(|w| (w[2] - 2.0 * w[1] + w[0]).powi(2))
+        .sum();
     let sigma = (d2 / (6.0 * (n - 2) as f64)).sqrt();
     let rms = (r.iter().map(|v| v * v).sum::<f64>() / n as f64).sqrt();
     let mean = r.iter().sum::<f64>() / n as f64;
@@ -281,11 +284,7 @@ pub fn split(signal: &Signal) -> Vec<Region> {
                 .collect();
             regions.extend(region(
                 RegionKind::Amplitude,
-                format!(
-                    "amplitude {:.0}–{:.0} % of the peak",
-                    100.0 * a,
-                    100.0 * b
-                ),
+                format!("amplitude {:.0}–{:.0} % of the peak", 100.0 * a, 100.0 * b),
                 mask,
             ));
         }
@@ -381,7 +380,11 @@ fn bands(signal: &Signal, f0: f64) -> Vec<Region> {
         return Vec::new();
     }
     let limits = [
-        (0.0, 1.5 * f0, "frequency band ≤ 1.5 f₀ (the drive's fundamental)"),
+        (
+            0.0,
+            1.5 * f0,
+            "frequency band ≤ 1.5 f₀ (the drive's fundamental)",
+        ),
         (1.5 * f0, 10.0 * f0, "frequency band 1.5–10 f₀ (harmonics)"),
         (10.0 * f0, f64::INFINITY, "frequency band > 10 f₀"),
     ];
@@ -463,8 +466,7 @@ mod tests {
             self.0 ^= self.0 >> 12;
             self.0 ^= self.0 << 25;
             self.0 ^= self.0 >> 27;
-            ((self.0.wrapping_mul(0x2545_F491_4F6C_DD1D) >> 11) as f64 + 0.5)
-                / (1u64 << 53) as f64
+            ((self.0.wrapping_mul(0x2545_F491_4F6C_DD1D) >> 11) as f64 + 0.5) / (1u64 << 53) as f64
         }
         pub fn next(&mut self) -> f64 {
             let (a, b) = (self.uniform(), self.uniform());
@@ -500,7 +502,11 @@ mod tests {
         assert!((est.rms / 0.01 - 1.0).abs() < 0.05, "{est:?}");
         let regions = split(&sine_signal(r));
         assert!(regions.len() > 15, "{}", regions.len());
-        assert!(concentrated(&regions, 8).is_empty(), "{:?}", concentrated(&regions, 8));
+        assert!(
+            concentrated(&regions, 8).is_empty(),
+            "{:?}",
+            concentrated(&regions, 8)
+        );
     }
 
     /// Requirement: a smooth residual confined to one time window (5th of 8) is not white,

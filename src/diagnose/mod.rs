@@ -161,7 +161,12 @@ fn reason(f: &Failure) -> String {
     f.diagnostics
         .first()
         .map(|d| d.message.clone())
-        .or_else(|| f.rendered.lines().find(|l| !l.trim().is_empty()).map(|l| l.trim().to_string()))
+        .or_else(|| {
+            f.rendered
+                .lines()
+                .find(|l| !l.trim().is_empty())
+                .map(|l| l.trim().to_string())
+        })
         .unwrap_or_else(|| "the calibration failed".into())
 }
 
@@ -306,8 +311,11 @@ pub fn diagnose(job: &Job, progress: &(dyn Fn(&str) + Sync)) -> Result<Diagnosis
     let material = target_material(&deck, &model, &fit);
     let Some(material) = material else {
         return Err(failure(
-            Diagnostic::error("tread::diagnose::no_material", "the deck defines no *MATERIAL")
-                .with_help("diagnosis adds physics to a material: define one with *MATERIAL, NAME="),
+            Diagnostic::error(
+                "tread::diagnose::no_material",
+                "the deck defines no *MATERIAL",
+            )
+            .with_help("diagnosis adds physics to a material: define one with *MATERIAL, NAME="),
             &sources,
         ));
     };
@@ -317,7 +325,9 @@ pub fn diagnose(job: &Job, progress: &(dyn Fn(&str) + Sync)) -> Result<Diagnosis
     for r in &job.recordings {
         match crate::post::recording::read(&r.path) {
             Ok(rec) => {
-                if let Err(text) = check_columns(job, r, &rec, remap(r.origin, args_id), &mut diagnostics) {
+                if let Err(text) =
+                    check_columns(job, r, &rec, remap(r.origin, args_id), &mut diagnostics)
+                {
                     rendered.push_str(&text);
                 }
                 originals.push(rec);
@@ -394,7 +404,13 @@ pub fn diagnose(job: &Job, progress: &(dyn Fn(&str) + Sync)) -> Result<Diagnosis
         physics: "as given".into(),
         signature: String::new(),
         status: Status::Evaluated,
-        summary: format!("the deck as given, {} refitted", fit.iter().map(|f| f.0.as_str()).collect::<Vec<_>>().join(", ")),
+        summary: format!(
+            "the deck as given, {} refitted",
+            fit.iter()
+                .map(|f| f.0.as_str())
+                .collect::<Vec<_>>()
+                .join(", ")
+        ),
         params: base_params,
         score: Some(base_score.clone()),
         deck: Some(base_cal.deck.clone()),
@@ -405,7 +421,10 @@ pub fn diagnose(job: &Job, progress: &(dyn Fn(&str) + Sync)) -> Result<Diagnosis
     let columns: Vec<(Vec<String>, Option<String>)> = (0..originals.len())
         .map(|i| {
             let k = roles.iter().position(|r| r.original == i).unwrap_or(0);
-            (base_cal.cases[k].columns.clone(), base_cal.cases[k].x.clone())
+            (
+                base_cal.cases[k].columns.clone(),
+                base_cal.cases[k].x.clone(),
+            )
         })
         .collect();
     // 2. Locate.
@@ -415,7 +434,12 @@ pub fn diagnose(job: &Job, progress: &(dyn Fn(&str) + Sync)) -> Result<Diagnosis
     for s in &before {
         regions.extend(locate::split(s));
     }
-    let noise = locate::pooled_noise(&before.iter().map(|s| s.residual.as_slice()).collect::<Vec<_>>());
+    let noise = locate::pooled_noise(
+        &before
+            .iter()
+            .map(|s| s.residual.as_slice())
+            .collect::<Vec<_>>(),
+    );
     let mismatch = if noise.white {
         Vec::new()
     } else {
@@ -460,7 +484,12 @@ pub fn diagnose(job: &Job, progress: &(dyn Fn(&str) + Sync)) -> Result<Diagnosis
             })
             .collect();
         improving.sort_by(|&a, &b| {
-            let h = |i: usize| hypotheses[i].score.as_ref().map_or(f64::INFINITY, |s| s.heldout_nrmse);
+            let h = |i: usize| {
+                hypotheses[i]
+                    .score
+                    .as_ref()
+                    .map_or(f64::INFINITY, |s| s.heldout_nrmse)
+            };
             h(a).partial_cmp(&h(b)).unwrap_or(std::cmp::Ordering::Equal)
         });
         improving.truncate(3);
@@ -472,7 +501,16 @@ pub fn diagnose(job: &Job, progress: &(dyn Fn(&str) + Sync)) -> Result<Diagnosis
                 let mut aug = hypotheses[a].augmentation.clone();
                 aug.extend(hypotheses[b].augmentation.clone());
                 let signature = format!("{}; {}", hypotheses[a].signature, hypotheses[b].signature);
-                pairs.push(evaluate(&name, &signature, Ok(aug), &deck, &job.deck, &work, &specs, &run));
+                pairs.push(evaluate(
+                    &name,
+                    &signature,
+                    Ok(aug),
+                    &deck,
+                    &job.deck,
+                    &work,
+                    &specs,
+                    &run,
+                ));
             }
         }
         if !pairs.is_empty() {
@@ -505,7 +543,15 @@ pub fn diagnose(job: &Job, progress: &(dyn Fn(&str) + Sync)) -> Result<Diagnosis
     if let Some(p) = &chosen.deck {
         std::fs::copy(p, &diagnosed_deck).map_err(|e| io(e, &diagnosed_deck))?;
     }
-    let verdict = verdict(&decision, &base_score, &hypotheses, &noise, &mismatch, &regions, &split);
+    let verdict = verdict(
+        &decision,
+        &base_score,
+        &hypotheses,
+        &noise,
+        &mismatch,
+        &regions,
+        &split,
+    );
     let mut d = Diagnosis {
         verdict,
         split,
@@ -574,7 +620,11 @@ fn evaluate(
             return h;
         }
     };
-    h.summary = augs.iter().map(|a| a.summary.as_str()).collect::<Vec<_>>().join("; ");
+    h.summary = augs
+        .iter()
+        .map(|a| a.summary.as_str())
+        .collect::<Vec<_>>()
+        .join("; ");
     h.augmentation = augs.clone();
     let material = deck
         .blocks
@@ -594,7 +644,8 @@ fn evaluate(
                     .and_then(|c| c.address.split('.').next().map(str::to_string))
                     .or_else(|| material.clone())
                     .ok_or("no material")?;
-                edit.append_to_material(&m, &a.lines).map_err(|e| e.to_string())?;
+                edit.append_to_material(&m, &a.lines)
+                    .map_err(|e| e.to_string())?;
             }
         }
         edit.apply_main().map_err(|e| e.to_string())
@@ -691,27 +742,44 @@ fn check_columns(
     if diags.has_errors() {
         return Ok(()); // the calibration reports the deck's errors with this case
     }
-    let available: Vec<String> = match crate::calibrate::homogeneous::HomogeneousTest::recognise(&model, None) {
-        Ok(t) => t.names().map(str::to_string).collect(),
-        // An FE deck's series are known only after a run: the calibration checks them.
-        Err(_) => Vec::new(),
-    };
-    if available.is_empty() || rec.columns.iter().any(|c| available.iter().any(|a| a.eq_ignore_ascii_case(&c.name))) {
+    let available: Vec<String> =
+        match crate::calibrate::homogeneous::HomogeneousTest::recognise(&model, None) {
+            Ok(t) => t.names().map(str::to_string).collect(),
+            // An FE deck's series are known only after a run: the calibration checks them.
+            Err(_) => Vec::new(),
+        };
+    if available.is_empty()
+        || rec
+            .columns
+            .iter()
+            .any(|c| available.iter().any(|a| a.eq_ignore_ascii_case(&c.name)))
+    {
         return Ok(());
     }
-    let mut shown: Vec<&str> = available.iter().map(String::as_str).filter(|n| !n.contains("@node:")).collect();
+    let mut shown: Vec<&str> = available
+        .iter()
+        .map(String::as_str)
+        .filter(|n| !n.contains("@node:"))
+        .collect();
     if shown.is_empty() {
         shown = available.iter().map(String::as_str).collect();
     }
     shown.truncate(12);
     let d = Diagnostic::error(
         "tread::diagnose::no_matching_column",
-        format!("{}: no column of the recording is a history output of the deck", rec.name),
+        format!(
+            "{}: no column of the recording is a history output of the deck",
+            rec.name
+        ),
     )
     .with_help(format!(
         "name the columns like the deck's history output ({}); the recording has: {}",
         shown.join(", "),
-        rec.columns.iter().map(|c| c.name.as_str()).collect::<Vec<_>>().join(", ")
+        rec.columns
+            .iter()
+            .map(|c| c.name.as_str())
+            .collect::<Vec<_>>()
+            .join(", ")
     ));
     let header = rec.columns.first().and_then(|c| c.header);
     match (header, &rec.source) {
@@ -750,7 +818,10 @@ fn split_cases(
                 c.weight = 0.0;
             }
             cases.push(c);
-            roles.push(Role { original: i, heldout });
+            roles.push(Role {
+                original: i,
+                heldout,
+            });
         }
         let text = format!(
             "fit on {}; held out: {} (not fitted to, predicted with the fitted values)",
@@ -768,7 +839,10 @@ fn split_cases(
     let m = rec.time.len();
     let (t0, t1) = (rec.time[0], rec.time[m.saturating_sub(1)]);
     let cut_time = t0 + (t1 - t0) * 2.0 / 3.0;
-    let mut cut = rec.time.partition_point(|&t| t < cut_time).clamp(1, m.saturating_sub(1).max(1));
+    let mut cut = rec
+        .time
+        .partition_point(|&t| t < cut_time)
+        .clamp(1, m.saturating_sub(1).max(1));
     // Prefer a cycle boundary: the first maximum of a displacement column after 2/3.
     if let Some(x) = rec.columns.iter().find(|c| is_displacement(&c.name)) {
         let range = x.values.iter().fold(f64::NEG_INFINITY, |a, v| a.max(*v))
@@ -804,7 +878,10 @@ fn split_cases(
             c.weight = 0.0;
         }
         cases.push(c);
-        roles.push(Role { original: 0, heldout });
+        roles.push(Role {
+            original: 0,
+            heldout,
+        });
     }
     let text = format!(
         "one recording: fit on t = {} … {}, held out t = {} … {} (the last third, from a drive maximum)",
@@ -889,11 +966,17 @@ fn signals(
             .and_then(|x| rec.column(x))
             .map(|c| c.values.clone());
         for name in &columns[i].0 {
-            let Some(col) = rec.column(name) else { continue };
+            let Some(col) = rec.column(name) else {
+                continue;
+            };
             let Some(sim) = c.get(name) else { continue };
             let lo = col.values.iter().fold(f64::INFINITY, |a, v| a.min(*v));
             let hi = col.values.iter().fold(f64::NEG_INFINITY, |a, v| a.max(*v));
-            let range = if hi > lo { hi - lo } else { lo.abs().max(1e-300) };
+            let range = if hi > lo {
+                hi - lo
+            } else {
+                lo.abs().max(1e-300)
+            };
             let residual = rec
                 .time
                 .iter()
@@ -973,22 +1056,43 @@ fn evidence(model: &Model, originals: &[Recording]) -> Evidence {
                     start = i;
                 }
             }
-            let axis = x.name.as_bytes().get(1).map(|b| (b - b'1') as usize).unwrap_or(2).min(2);
-            let (lo, hi) = model.mesh.nodes.coords.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), c| (l.min(c[axis]), h.max(c[axis])));
+            let axis = x
+                .name
+                .as_bytes()
+                .get(1)
+                .map(|b| (b - b'1') as usize)
+                .unwrap_or(2)
+                .min(2);
+            let (lo, hi) = model
+                .mesh
+                .nodes
+                .coords
+                .iter()
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), c| {
+                    (l.min(c[axis]), h.max(c[axis]))
+                });
             if hi > lo {
                 strain = strain.max(xa / (hi - lo));
             }
             if let Some(y) = y {
                 let ya = half(&y.values);
-                let area: f64 = x.values.windows(2).zip(y.values.windows(2)).map(|(a, b)| 0.5 * (b[0] + b[1]) * (a[1] - a[0])).sum();
+                let area: f64 = x
+                    .values
+                    .windows(2)
+                    .zip(y.values.windows(2))
+                    .map(|(a, b)| 0.5 * (b[0] + b[1]) * (a[1] - a[0]))
+                    .sum();
                 let cycles = (duration / period).max(1.0);
                 if xa > 0.0 && ya > 0.0 {
-                    loop_ratio = loop_ratio.max(area.abs() / (cycles * std::f64::consts::PI * xa * ya));
+                    loop_ratio =
+                        loop_ratio.max(area.abs() / (cycles * std::f64::consts::PI * xa * ya));
                 }
             }
         }
         if let Some(y) = y {
-            let ya = 0.5 * (y.values.iter().fold(f64::NEG_INFINITY, |a, b| a.max(*b)) - y.values.iter().fold(f64::INFINITY, |a, b| a.min(*b)));
+            let ya = 0.5
+                * (y.values.iter().fold(f64::NEG_INFINITY, |a, b| a.max(*b))
+                    - y.values.iter().fold(f64::INFINITY, |a, b| a.min(*b)));
             stress = stress.max(ya / face_area(model, &y.name));
         }
         if period > 0.0 {
@@ -997,7 +1101,11 @@ fn evidence(model: &Model, originals: &[Recording]) -> Evidence {
         }
     }
     Evidence {
-        period: if periods > 0 { (log_period / periods as f64).exp() } else { 1.0 },
+        period: if periods > 0 {
+            (log_period / periods as f64).exp()
+        } else {
+            1.0
+        },
         hold,
         loop_ratio,
         stress: if stress > 0.0 { stress } else { 1.0 },
@@ -1011,14 +1119,29 @@ fn face_area(model: &Model, column: &str) -> f64 {
     let Some((var, set)) = column.split_once('@') else {
         return 1.0;
     };
-    let axis = var.chars().last().and_then(|c| c.to_digit(10)).map(|d| d as usize).filter(|d| (1..=3).contains(d)).map(|d| d - 1);
+    let axis = var
+        .chars()
+        .last()
+        .and_then(|c| c.to_digit(10))
+        .map(|d| d as usize)
+        .filter(|d| (1..=3).contains(d))
+        .map(|d| d - 1);
     let Some(axis) = axis else { return 1.0 };
-    let Some(set) = model.mesh.nsets.get(&crate::deck::normalize::label_key(set)) else {
+    let Some(set) = model
+        .mesh
+        .nsets
+        .get(&crate::deck::normalize::label_key(set))
+    else {
         return 1.0;
     };
-    let coords: Vec<[f64; 3]> = set.members.iter().filter_map(|&n| model.mesh.nodes.coords.get(n as usize).copied()).collect();
+    let coords: Vec<[f64; 3]> = set
+        .members
+        .iter()
+        .filter_map(|&n| model.mesh.nodes.coords.get(n as usize).copied())
+        .collect();
     let extent = |k: usize| {
-        coords.iter().fold(f64::NEG_INFINITY, |a, c| a.max(c[k])) - coords.iter().fold(f64::INFINITY, |a, c| a.min(c[k]))
+        coords.iter().fold(f64::NEG_INFINITY, |a, c| a.max(c[k]))
+            - coords.iter().fold(f64::INFINITY, |a, c| a.min(c[k]))
     };
     let area: f64 = (0..3).filter(|&k| k != axis).map(extent).product();
     if area.is_finite() && area > 0.0 {
@@ -1116,7 +1239,12 @@ fn verdict(
 /// The residual's signature from the splits, in words.
 fn signature_words(regions: &[Region]) -> String {
     let mut words = Vec::new();
-    let find = |p: &str| regions.iter().filter(|r| r.place.starts_with(p)).collect::<Vec<_>>();
+    let find = |p: &str| {
+        regions
+            .iter()
+            .filter(|r| r.place.starts_with(p))
+            .collect::<Vec<_>>()
+    };
     let load = find("loading");
     let unload = find("unloading");
     let ls: f64 = load.iter().map(|r| r.share).sum::<f64>() / load.len().max(1) as f64;
@@ -1142,12 +1270,19 @@ fn signature_words(regions: &[Region]) -> String {
     if !first.is_empty() {
         let s = first.iter().map(|r| r.share).sum::<f64>() / first.len() as f64;
         let e = first.iter().map(|r| r.expected).sum::<f64>() / first.len() as f64;
-        words.push(format!("{:.0} % in the first loading ({:.0} % of the samples)", 100.0 * s, 100.0 * e));
+        words.push(format!(
+            "{:.0} % in the first loading ({:.0} % of the samples)",
+            100.0 * s,
+            100.0 * e
+        ));
     }
     let low = find("frequency band ≤");
     if !low.is_empty() {
         let s = low.iter().map(|r| r.share).sum::<f64>() / low.len() as f64;
-        words.push(format!("{:.0} % of its power at the drive's fundamental", 100.0 * s));
+        words.push(format!(
+            "{:.0} % of its power at the drive's fundamental",
+            100.0 * s
+        ));
     }
     if words.is_empty() {
         "no split stands out".into()

@@ -19,8 +19,11 @@ fn status_text(s: &Status) -> String {
 }
 
 fn hypothesis_json(h: &Hypothesis) -> Value {
-    let params: serde_json::Map<String, Value> =
-        h.params.iter().map(|(n, v)| (n.clone(), json!(v))).collect();
+    let params: serde_json::Map<String, Value> = h
+        .params
+        .iter()
+        .map(|(n, v)| (n.clone(), json!(v)))
+        .collect();
     json!({
         "physics": h.physics,
         "status": status_text(&h.status),
@@ -37,17 +40,13 @@ fn hypothesis_json(h: &Hypothesis) -> Value {
 
 /// report.json.
 pub fn to_json(d: &Diagnosis) -> Value {
-    let file = |p: &Path| {
-        p.strip_prefix(&d.out)
-            .unwrap_or(p)
-            .display()
-            .to_string()
-    };
+    let file = |p: &Path| p.strip_prefix(&d.out).unwrap_or(p).display().to_string();
     let chosen = d.winner.map_or(&d.base, |w| &d.hypotheses[w]);
     let metrics = |h: &Hypothesis| {
-        h.score.as_ref().map_or(Value::Null, |s| {
-            json!({"fit_nrmse": s.fit_nrmse, "heldout_nrmse": s.heldout_nrmse, "bic": s.bic})
-        })
+        h.score.as_ref().map_or(
+            Value::Null,
+            |s| json!({"fit_nrmse": s.fit_nrmse, "heldout_nrmse": s.heldout_nrmse, "bic": s.bic}),
+        )
     };
     json!({
         "verdict": d.verdict,
@@ -81,7 +80,9 @@ pub fn to_markdown(d: &Diagnosis) -> String {
         "# Diagnosis: {}\n\n**Verdict: `{}`** (confidence {:.2})\n\n{}\n\n",
         d.material, d.verdict.physics, d.verdict.confidence, d.verdict.explanation
     ));
-    s.push_str("## Before and after\n\n| | fit NRMSE | held-out NRMSE | BIC |\n|---|---|---|---|\n");
+    s.push_str(
+        "## Before and after\n\n| | fit NRMSE | held-out NRMSE | BIC |\n|---|---|---|---|\n",
+    );
     for (label, h) in [("model as given", &d.base), ("diagnosed", chosen)] {
         let sc = h.score.as_ref();
         s.push_str(&format!(
@@ -161,7 +162,10 @@ pub fn to_markdown(d: &Diagnosis) -> String {
     if !d.plots.is_empty() {
         s.push_str("## Plots\n\n");
         for p in &d.plots {
-            let name = p.file_name().map(|f| f.to_string_lossy().into_owned()).unwrap_or_default();
+            let name = p
+                .file_name()
+                .map(|f| f.to_string_lossy().into_owned())
+                .unwrap_or_default();
             s.push_str(&format!("![{name}]({name})\n\n"));
         }
     }
@@ -231,7 +235,10 @@ pub fn plots(d: &Diagnosis, originals: &[Recording]) -> Vec<PathBuf> {
             .map(|r| (r.t_start, r.t_end))
             .collect();
         let series = vec![
-            ("model as given".to_string(), pairs(&before.time, &before.residual)),
+            (
+                "model as given".to_string(),
+                pairs(&before.time, &before.residual),
+            ),
             (after_label, pairs(&after.time, &after.residual)),
         ];
         match draw(
@@ -251,7 +258,11 @@ pub fn plots(d: &Diagnosis, originals: &[Recording]) -> Vec<PathBuf> {
 fn simulated(s: &Signal) -> Vec<f64> {
     let lo = s.recorded.iter().fold(f64::INFINITY, |a, v| a.min(*v));
     let hi = s.recorded.iter().fold(f64::NEG_INFINITY, |a, v| a.max(*v));
-    let range = if hi > lo { hi - lo } else { lo.abs().max(1e-300) };
+    let range = if hi > lo {
+        hi - lo
+    } else {
+        lo.abs().max(1e-300)
+    };
     s.recorded
         .iter()
         .zip(&s.residual)
@@ -268,11 +279,17 @@ fn pairs(x: &[f64], y: &[f64]) -> Vec<(f64, f64)> {
 }
 
 fn bounds(values: impl Iterator<Item = f64>) -> std::ops::Range<f64> {
-    let (lo, hi) = values.fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), v| (l.min(v), h.max(v)));
+    let (lo, hi) = values.fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), v| {
+        (l.min(v), h.max(v))
+    });
     if !lo.is_finite() || !hi.is_finite() {
         return 0.0..1.0;
     }
-    let pad = if hi > lo { 0.05 * (hi - lo) } else { 0.5 * lo.abs().max(1.0) };
+    let pad = if hi > lo {
+        0.05 * (hi - lo)
+    } else {
+        0.5 * lo.abs().max(1.0)
+    };
     (lo - pad)..(hi + pad)
 }
 
@@ -306,21 +323,27 @@ fn draw(
         .draw()
         .map_err(|e| e.to_string())?;
     chart
-        .draw_series(
-            shaded
-                .iter()
-                .map(|(a, b)| Rectangle::new([(*a, ylo), (*b, yhi)], RGBColor(255, 200, 120).mix(0.35).filled())),
-        )
+        .draw_series(shaded.iter().map(|(a, b)| {
+            Rectangle::new(
+                [(*a, ylo), (*b, yhi)],
+                RGBColor(255, 200, 120).mix(0.35).filled(),
+            )
+        }))
         .map_err(|e| e.to_string())?;
     let colours = [BLACK, BLUE, RED, GREEN, MAGENTA];
     for (i, (label, points)) in series.iter().enumerate() {
         let colour = colours[i % colours.len()];
         let width = if i == 0 { 3 } else { 2 };
         chart
-            .draw_series(LineSeries::new(points.iter().copied(), colour.stroke_width(width)))
+            .draw_series(LineSeries::new(
+                points.iter().copied(),
+                colour.stroke_width(width),
+            ))
             .map_err(|e| e.to_string())?
             .label(label.clone())
-            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(width)));
+            .legend(move |(x, y)| {
+                PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(width))
+            });
     }
     chart
         .configure_series_labels()

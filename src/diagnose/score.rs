@@ -90,12 +90,20 @@ pub fn decide(
     let mut order: Vec<usize> = (0..hypotheses.len())
         .filter(|&i| hypotheses[i].is_some())
         .collect();
-    let h = |i: usize| hypotheses[i].as_ref().map_or(f64::INFINITY, |s| s.heldout_nrmse);
+    let h = |i: usize| {
+        hypotheses[i]
+            .as_ref()
+            .map_or(f64::INFINITY, |s| s.heldout_nrmse)
+    };
     order.sort_by(|&a, &b| h(a).partial_cmp(&h(b)).unwrap_or(std::cmp::Ordering::Equal));
     let explaining: Vec<usize> = order
         .iter()
         .copied()
-        .filter(|&i| hypotheses[i].as_ref().is_some_and(|s| explains(base, s, sigma)))
+        .filter(|&i| {
+            hypotheses[i]
+                .as_ref()
+                .is_some_and(|s| explains(base, s, sigma))
+        })
         .collect();
     if let Some(&best) = explaining.first() {
         let b = hypotheses[best].as_ref().expect("evaluated");
@@ -195,17 +203,29 @@ mod tests {
     fn none_and_ties() {
         let base = score(0.0101, 0.0102, -5500.0, 2).unwrap();
         let d = decide(&base, &[score(0.0100, 0.0101, -5501.0, 4)], 0.01, true);
-        assert!(matches!(d, Decision::None { confidence } if confidence > 0.95), "{d:?}");
+        assert!(
+            matches!(d, Decision::None { confidence } if confidence > 0.95),
+            "{d:?}"
+        );
         let base = score(0.05, 0.06, -3000.0, 2).unwrap();
         let d = decide(
             &base,
-            &[score(0.02, 0.020, -4000.0, 4), score(0.02, 0.0201, -4001.0, 4)],
+            &[
+                score(0.02, 0.020, -4000.0, 4),
+                score(0.02, 0.0201, -4001.0, 4),
+            ],
             0.01,
             false,
         );
-        assert!(matches!(d, Decision::Unexplained { ref tied, .. } if tied.len() == 2), "{d:?}");
+        assert!(
+            matches!(d, Decision::Unexplained { ref tied, .. } if tied.len() == 2),
+            "{d:?}"
+        );
         // Systematic, nobody helps.
         let d = decide(&base, &[score(0.05, 0.059, -3001.0, 4)], 0.01, false);
-        assert!(matches!(d, Decision::Unexplained { ref tied, .. } if tied.is_empty()), "{d:?}");
+        assert!(
+            matches!(d, Decision::Unexplained { ref tied, .. } if tied.is_empty()),
+            "{d:?}"
+        );
     }
 }

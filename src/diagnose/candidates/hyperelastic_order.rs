@@ -56,7 +56,11 @@ impl Candidate for HyperelasticOrder {
         };
         let sources = &target.deck.sources;
         let raw = sources.text(line.span);
-        let fields: Vec<&str> = raw.trim_end_matches([',', ' ', '\t', '\r']).split(',').map(str::trim).collect();
+        let fields: Vec<&str> = raw
+            .trim_end_matches([',', ' ', '\t', '\r'])
+            .split(',')
+            .map(str::trim)
+            .collect();
         if fields.len() != 2 || block.data.len() != 1 || fields.iter().any(|f| f.is_empty()) {
             return Offer::NotApplicable(
                 "the NEO HOOKE data line is not `C10, D1` (temperature dependence is not edited)"
