@@ -373,6 +373,7 @@ pub fn diagnose(job: &Job, progress: &(dyn Fn(&str) + Sync)) -> Result<Diagnosis
             reference_stress: None,
             driver: calibrate::simulate::Driver::Auto,
             increments: None,
+            units: None,
             options: Default::default(),
             out: Some(out),
             plots: false,
