@@ -75,7 +75,7 @@ fn run_case(folder: &Path) -> Result<String, String> {
             json["verdict"]["explanation"].as_str().unwrap_or("")
         ));
     }
-    if case.expect.heldout_drop > 0.0 && !(drop >= case.expect.heldout_drop) {
+    if case.expect.heldout_drop > 0.0 && (drop.is_nan() || drop < case.expect.heldout_drop) {
         return Err(summary);
     }
     Ok(summary)

@@ -170,6 +170,13 @@ fn reason(f: &Failure) -> String {
         .unwrap_or_else(|| "the calibration failed".into())
 }
 
+/// One calibration of a hypothesis: the calibration, its score, and the fitted values by
+/// parameter name.
+type FitOutcome = Result<(calibrate::Calibration, Score, Vec<(String, f64)>), Box<Failure>>;
+
+/// How a hypothesis is calibrated: (name, deck, fitted parameters, labels) to its outcome.
+type Calibrator<'a> = dyn Fn(&str, &Path, &[ParameterSpec], &[(String, String)]) -> FitOutcome + 'a;
+
 /// The `*PARAMETER`s written as `<NAME>` in the data lines of `*MATERIAL` options, in deck
 /// order, each once.
 pub fn material_parameters(deck: &Deck) -> Vec<String> {
@@ -361,7 +368,7 @@ pub fn diagnose(job: &Job, progress: &(dyn Fn(&str) + Sync)) -> Result<Diagnosis
                deck_path: &Path,
                specs: &[ParameterSpec],
                labels: &[(String, String)]|
-     -> Result<(calibrate::Calibration, Score, Vec<(String, f64)>), Box<Failure>> {
+     -> FitOutcome {
         let out = work.join(name.replace('+', "_"));
         let _ = std::fs::create_dir_all(&out);
         let cjob = calibrate::Job {
@@ -594,12 +601,7 @@ fn evaluate(
     deck_path: &Path,
     work: &Path,
     specs: &[ParameterSpec],
-    run: &dyn Fn(
-        &str,
-        &Path,
-        &[ParameterSpec],
-        &[(String, String)],
-    ) -> Result<(calibrate::Calibration, Score, Vec<(String, f64)>), Box<Failure>>,
+    run: &Calibrator<'_>,
 ) -> Hypothesis {
     let t = std::time::Instant::now();
     let mut h = Hypothesis {
@@ -828,7 +830,7 @@ fn split_cases(
             "fit on {}; held out: {} (not fitted to, predicted with the fitted values)",
             job.recordings[..n - 1]
                 .iter()
-                .map(|r| originals_name(r))
+                .map(originals_name)
                 .collect::<Vec<_>>()
                 .join(", "),
             originals_name(&job.recordings[n - 1])
