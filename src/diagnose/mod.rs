@@ -170,6 +170,49 @@ fn reason(f: &Failure) -> String {
         .unwrap_or_else(|| "the calibration failed".into())
 }
 
+/// The deck text with every relative `*INCLUDE, INPUT=` path made absolute from `base` (the
+/// folder of the user's deck): augmented decks are written under DIR/work, where the user's
+/// include files are not.
+fn anchor_includes(text: &str, base: &Path) -> String {
+    let mut out = String::with_capacity(text.len());
+    for line in text.split_inclusive('\n') {
+        let squeezed: String = line.chars().filter(|c| !c.is_whitespace()).collect();
+        let upper = squeezed.to_ascii_uppercase();
+        if upper.starts_with("*INCLUDE") {
+            if let Some(at) = line.to_ascii_uppercase().find("INPUT") {
+                let rest = &line[at + 5..];
+                if let Some(eq) = rest.find('=') {
+                    let value_start = at + 5 + eq + 1;
+                    let value_end = line[value_start..]
+                        .find([',', '\r', '\n'])
+                        .map_or(line.len(), |k| value_start + k);
+                    let segment = &line[value_start..value_end];
+                    let raw = segment.trim();
+                    let quoted = raw.len() >= 2 && raw.starts_with('"') && raw.ends_with('"');
+                    let unquoted = raw.trim_matches('"');
+                    if !unquoted.is_empty() && Path::new(unquoted).is_relative() {
+                        let absolute = base.join(unquoted).display().to_string();
+                        let lead = &segment[..segment.len() - segment.trim_start().len()];
+                        out.push_str(&line[..value_start]);
+                        out.push_str(lead);
+                        if quoted {
+                            out.push('"');
+                        }
+                        out.push_str(&absolute);
+                        if quoted {
+                            out.push('"');
+                        }
+                        out.push_str(&line[value_end..]);
+                        continue;
+                    }
+                }
+            }
+        }
+        out.push_str(line);
+    }
+    out
+}
+
 /// One calibration of a hypothesis: the calibration, its score, and the fitted values by
 /// parameter name.
 type FitOutcome = Result<(calibrate::Calibration, Score, Vec<(String, f64)>), Box<Failure>>;
@@ -664,7 +707,8 @@ fn evaluate(
     let _ = std::fs::create_dir_all(&folder);
     let stem = crate::job_name(deck_path);
     let path = folder.join(format!("{stem}.inp"));
-    if let Err(e) = std::fs::write(&path, text) {
+    let base = deck_path.parent().unwrap_or(Path::new("."));
+    if let Err(e) = std::fs::write(&path, anchor_includes(&text, base)) {
         h.status = Status::NotEvaluated(format!("cannot write {}: {e}", path.display()));
         return h;
     }
@@ -1291,5 +1335,24 @@ fn signature_words(regions: &[Region]) -> String {
         "no split stands out".into()
     } else {
         words.join("; ")
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::anchor_includes;
+    use std::path::Path;
+
+    /// Requirement: an augmented deck written elsewhere still finds the user's include
+    /// files: relative INPUT= paths become absolute from the deck's folder, absolute ones
+    /// and other lines stay as written.
+    #[test]
+    fn relative_includes_are_anchored_at_the_deck_folder() {
+        let text = "*HEADING\n*INCLUDE, INPUT=mesh.inp\n* include , input = \"sub/amp.inp\"\r\n*INCLUDE, INPUT=/abs/x.inp\n1, 2\n";
+        let out = anchor_includes(text, Path::new("/cases/a"));
+        assert_eq!(
+            out,
+            "*HEADING\n*INCLUDE, INPUT=/cases/a/mesh.inp\n* include , input = \"/cases/a/sub/amp.inp\"\r\n*INCLUDE, INPUT=/abs/x.inp\n1, 2\n"
+        );
     }
 }
