@@ -707,8 +707,12 @@ fn evaluate(
     let _ = std::fs::create_dir_all(&folder);
     let stem = crate::job_name(deck_path);
     let path = folder.join(format!("{stem}.inp"));
-    let base = deck_path.parent().unwrap_or(Path::new("."));
-    if let Err(e) = std::fs::write(&path, anchor_includes(&text, base)) {
+    // Absolute, so that a deck given as `base.inp` (no folder) anchors its includes too.
+    let base = std::fs::canonicalize(deck_path)
+        .ok()
+        .and_then(|p| p.parent().map(Path::to_path_buf))
+        .unwrap_or_else(|| PathBuf::from("."));
+    if let Err(e) = std::fs::write(&path, anchor_includes(&text, &base)) {
         h.status = Status::NotEvaluated(format!("cannot write {}: {e}", path.display()));
         return h;
     }
