@@ -70,14 +70,14 @@ pub struct CalibrateArgs {
     pub json: bool,
 }
 
-/// The command line as one text, with the place of each argument.
-struct Arguments {
-    text: String,
+/// The command line as one text, with the place of each argument (also `tread diagnose`'s).
+pub(crate) struct Arguments {
+    pub(crate) text: String,
     starts: Vec<(usize, String)>,
 }
 
 impl Arguments {
-    fn from_env() -> Self {
+    pub(crate) fn from_env() -> Self {
         let mut text = String::from("tread");
         let mut starts = Vec::new();
         for a in std::env::args().skip(1) {
@@ -90,7 +90,7 @@ impl Arguments {
 
     /// The span of `needle` in the value of an argument `flag` (`--fit S,A` or
     /// `--fit=S,A`), else in any argument.
-    fn find(&self, flag: &str, needle: &str) -> Option<Span> {
+    pub(crate) fn find(&self, flag: &str, needle: &str) -> Option<Span> {
         let at = |start: usize, a: &str, from: usize| {
             a[from..]
                 .find(needle)
@@ -114,7 +114,7 @@ impl Arguments {
     }
 }
 
-fn split_pair(s: &str) -> Option<(String, String)> {
+pub(crate) fn split_pair(s: &str) -> Option<(String, String)> {
     let (k, v) = s.split_once('=')?;
     (!k.trim().is_empty()).then(|| (k.trim().to_string(), v.trim().to_string()))
 }

@@ -33,53 +33,7 @@ pub struct DiagnoseArgs {
     pub json: bool,
 }
 
-/// The command line as one text, with the place of each argument.
-struct Arguments {
-    text: String,
-    starts: Vec<(usize, String)>,
-}
-
-impl Arguments {
-    fn from_env() -> Self {
-        let mut text = String::from("tread");
-        let mut starts = Vec::new();
-        for a in std::env::args().skip(1) {
-            text.push(' ');
-            starts.push((text.len(), a.clone()));
-            text.push_str(&a);
-        }
-        Arguments { text, starts }
-    }
-
-    /// The span of `needle` inside the value of `flag`, else inside any argument.
-    fn find(&self, flag: &str, needle: &str) -> Option<Span> {
-        let at = |start: usize, a: &str, from: usize| {
-            a[from..]
-                .find(needle)
-                .map(|i| Span::new(ARGUMENTS, start + from + i, start + from + i + needle.len()))
-        };
-        let eq = format!("{flag}=");
-        for (k, (start, a)) in self.starts.iter().enumerate() {
-            if a == flag {
-                if let Some((s, v)) = self.starts.get(k + 1) {
-                    if let Some(span) = at(*s, v, 0) {
-                        return Some(span);
-                    }
-                }
-            } else if a.starts_with(&eq) {
-                if let Some(span) = at(*start, a, eq.len()) {
-                    return Some(span);
-                }
-            }
-        }
-        self.starts.iter().find_map(|(start, a)| at(*start, a, 0))
-    }
-}
-
-fn split_pair(s: &str) -> Option<(String, String)> {
-    let (k, v) = s.split_once('=')?;
-    (!k.trim().is_empty()).then(|| (k.trim().to_string(), v.trim().to_string()))
-}
+use crate::calibrate::cli::{split_pair, Arguments};
 
 fn job_of(args: &DiagnoseArgs, a: &Arguments) -> Result<Job, Vec<Diagnostic>> {
     let mut errors = Vec::new();
