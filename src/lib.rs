@@ -16,6 +16,8 @@
 //! Errors are [`diag::Diagnostic`]s with spans, collected so that one run reports every
 //! problem.
 
+#![warn(clippy::unwrap_used)]
+
 pub mod analysis;
 pub mod calibrate;
 pub mod cavity;

@@ -1,5 +1,7 @@
 //! The `tread` command line.
 
+#![warn(clippy::unwrap_used)]
+
 use clap::{Parser, Subcommand};
 use std::io::IsTerminal;
 use std::path::PathBuf;
