@@ -125,7 +125,7 @@ pub const SPECS: &[KeywordSpec] = &[
             param(
                 "OP",
                 Choice(&["ADD", "NEW", "REPLACE"]),
-                "how requests of earlier steps are changed (read)",
+                "how requests continued from earlier steps are changed: ADD (default) keeps them, NEW discontinues them, REPLACE replaces the one of the same NAME",
             ),
             param("NAME", Text, "request name"),
             param("TIME POINTS", Label, "time points (not supported yet)"),
@@ -428,8 +428,27 @@ fn output(b: &Block, cx: &mut Decoder<'_>) {
             "use NUMBER INTERVAL= or TIME INTERVAL=",
         );
     }
+    let name = b.value("NAME").map(|v| v.value_key());
+    let operation = match b.value("OP").map(|v| v.value_key()).as_deref() {
+        Some("NEW") => OutputOperation::New,
+        Some("REPLACE") => OutputOperation::Replace,
+        _ => OutputOperation::Add,
+    };
+    if operation == OutputOperation::Replace && name.is_none() {
+        if let Some(p) = b.param("OP") {
+            cx.error_at(
+                p.span,
+                "tread::deck::output_replace_name",
+                "OP=REPLACE needs the NAME= of the request it replaces",
+                "no NAME= on this *OUTPUT",
+                "add NAME= (the name given to the request in an earlier step), or use OP=NEW to discontinue every earlier request of this kind",
+            );
+        }
+    }
     let r = OutputRequest {
         destination,
+        operation,
+        name,
         frequency: frequency(b, cx),
         time_marks: b.value("TIMEMARKS").is_some_and(|v| v.value_key() == "YES"),
         selection: selection(b),
@@ -479,6 +498,8 @@ fn standalone(b: &Block, cx: &mut Decoder<'_>, destination: OutputDestination, s
     let g = group(b, cx, scope);
     let r = OutputRequest {
         destination,
+        operation: OutputOperation::Add,
+        name: None,
         frequency: frequency(b, cx),
         time_marks: false,
         selection: VariableSelection::Listed,

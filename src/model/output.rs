@@ -73,10 +73,29 @@ pub struct OutputGroup {
     pub origin: Span,
 }
 
+/// How a step's `*OUTPUT` request changes the requests continued from earlier steps
+/// (`OP=`; Abaqus Analysis User's Guide, "Output to the output database", requesting
+/// output in multiple steps: requests apply to later steps until respecified).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum OutputOperation {
+    /// `OP=ADD` (the default): added to the requests continued from earlier steps.
+    #[default]
+    Add,
+    /// `OP=NEW`: every request of the same kind (field or history) from earlier steps is
+    /// discontinued.
+    New,
+    /// `OP=REPLACE, NAME=`: replaces the continued request of that name.
+    Replace,
+}
+
 /// One request.
 #[derive(Clone, Debug, PartialEq)]
 pub struct OutputRequest {
     pub destination: OutputDestination,
+    /// `OP=` of `*OUTPUT` (prints and file requests: `Add`, unused).
+    pub operation: OutputOperation,
+    /// `NAME=` of `*OUTPUT`, upper case.
+    pub name: Option<String>,
     pub frequency: OutputFrequency,
     /// `TIME MARKS=YES`: write at the exact interval times.
     pub time_marks: bool,

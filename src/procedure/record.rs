@@ -14,7 +14,8 @@ use crate::analysis::system::System;
 use crate::diag::Diagnostic;
 use crate::model::mesh::NodeIx;
 use crate::model::output::{
-    OutputDestination, OutputFrequency, OutputRequest, OutputScope, VariableSelection,
+    OutputDestination, OutputFrequency, OutputOperation, OutputRequest, OutputScope,
+    VariableSelection,
 };
 use crate::output::dat::{e13_6, DatElement, DatElementScalar, DatNodal, DatWriter, Totals};
 use crate::output::{
@@ -55,7 +56,7 @@ struct RigidSeries {
     region: Region,
 }
 
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, PartialEq, Eq, Hash)]
 enum Region {
     Set(String),
     Node(u32),
@@ -143,6 +144,89 @@ impl Schedule {
     }
 }
 
+/// The schedules of every active request of one kind: an increment is written when any of
+/// them is due (every request writes its variables at its own frequency in Abaqus; the
+/// frames here hold the union of the variables at the union of the times).
+#[derive(Clone, Debug, PartialEq)]
+struct Schedules(Vec<Schedule>);
+
+impl Default for Schedules {
+    fn default() -> Self {
+        Schedules(vec![Schedule::default()])
+    }
+}
+
+impl Schedules {
+    /// The requests' schedules; with no request, the default frequency's.
+    fn of(
+        frequencies: impl Iterator<Item = OutputFrequency>,
+        period: f64,
+        default_intervals: Option<i64>,
+    ) -> Schedules {
+        let mut all: Vec<Schedule> = Vec::new();
+        for f in frequencies {
+            let s = Schedule::of(f, period, default_intervals);
+            if !all.contains(&s) {
+                all.push(s);
+            }
+        }
+        if all.is_empty() {
+            all.push(Schedule::of(
+                OutputFrequency::Default,
+                period,
+                default_intervals,
+            ));
+        }
+        Schedules(all)
+    }
+
+    fn due(&self, increment: u32, step_time: f64, last: bool) -> bool {
+        self.0.iter().any(|s| s.due(increment, step_time, last))
+    }
+
+    fn advance(&mut self, step_time: f64) {
+        for s in &mut self.0 {
+            s.advance(step_time);
+        }
+    }
+}
+
+/// The `*OUTPUT` requests of one kind (field or history) in force in step `step`: requests
+/// apply to the step that defines them and to every later step until respecified; `OP=ADD`
+/// (default) adds to the continued ones, `OP=NEW` discontinues them all, `OP=REPLACE`
+/// replaces the continued request of the same `NAME=` (Abaqus Analysis User's Guide,
+/// "Output to the output database", requesting output in multiple steps).
+fn active_requests(
+    steps: &[crate::model::step::Step],
+    step: usize,
+    destination: OutputDestination,
+) -> Vec<&OutputRequest> {
+    let mut active: Vec<&OutputRequest> = Vec::new();
+    for s in &steps[..=step] {
+        let own: Vec<&OutputRequest> = s
+            .outputs
+            .iter()
+            .filter(|o| o.destination == destination)
+            .collect();
+        if own.iter().any(|r| r.operation == OutputOperation::New) {
+            active.clear();
+        }
+        for request in own {
+            if request.operation == OutputOperation::Replace {
+                active.retain(|a| a.name.is_none() || a.name != request.name);
+            }
+            active.push(request);
+        }
+    }
+    active
+}
+
+/// Drop the later of two items with equal keys, keeping the order.
+fn keep_first<T, K: Eq + std::hash::Hash>(items: &mut Vec<T>, key: impl Fn(&T) -> K) {
+    let mut seen = std::collections::HashSet::with_capacity(items.len());
+    items.retain(|item| seen.insert(key(item)));
+}
+
 /// What is due at an increment (see [`Recorder::due`]).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct Due {
@@ -163,14 +247,14 @@ impl Due {
 struct StepPlan {
     nodal: Vec<NodalVariable>,
     element: Vec<ElementVariable>,
-    frequency: Schedule,
+    frequency: Schedules,
     history: Vec<HistorySeries>,
     /// PCAV and CVOL of fluid cavities (reference-node history output).
     cavity_history: Vec<CavitySeries>,
     /// UR, VR, RM of rigid-body reference nodes.
     rigid_history: Vec<RigidSeries>,
     energies: bool,
-    history_frequency: Schedule,
+    history_frequency: Schedules,
     prints: Vec<PrintRequest>,
     /// Contact history (CFORCE, CAREA, CSTATUS per pair; ALLFD) with every history sample.
     contact: bool,
@@ -293,6 +377,7 @@ impl Recorder {
     fn plan_step(&mut self, system: &System<'_>, step: usize) {
         let model = system.model;
         let steps = &model.history.steps;
+        // CalculiX's *NODE FILE / *EL FILE: the latest step that gives any replaces them all.
         let latest = |dest: OutputDestination| -> Vec<&OutputRequest> {
             for s in steps[..=step].iter().rev() {
                 let found: Vec<&OutputRequest> =
@@ -316,14 +401,20 @@ impl Recorder {
         } else {
             (None, None)
         };
-        plan.frequency = Schedule::of(OutputFrequency::Default, period, field_default);
-        plan.history_frequency = Schedule::of(OutputFrequency::Default, period, history_default);
+        let schedules = |requests: &[&OutputRequest], default_intervals: Option<i64>| {
+            Schedules::of(
+                requests.iter().map(|r| r.frequency),
+                period,
+                default_intervals,
+            )
+        };
         let mut warnings = Vec::new();
         let has_contact = system.contact.is_some();
         plan.contact = has_contact;
         // Field output (ODB): *OUTPUT, FIELD and the *NODE FILE / *EL FILE requests.
-        let mut field: Vec<&OutputRequest> = latest(OutputDestination::Field);
+        let mut field: Vec<&OutputRequest> = active_requests(steps, step, OutputDestination::Field);
         field.extend(latest(OutputDestination::File));
+        plan.frequency = schedules(&field, field_default);
         if field.is_empty() {
             plan.nodal = vec![NodalVariable::U, NodalVariable::RF, NodalVariable::CF];
             plan.element = vec![
@@ -336,9 +427,6 @@ impl Recorder {
             }
         }
         for request in &field {
-            if request.frequency != OutputFrequency::Default {
-                plan.frequency = Schedule::of(request.frequency, period, field_default);
-            }
             let preselect = request.selection != VariableSelection::Listed;
             if preselect && request.groups.is_empty() {
                 plan.nodal = vec![NodalVariable::U, NodalVariable::RF, NodalVariable::CF];
@@ -392,15 +480,13 @@ impl Recorder {
             }
         }
         // History output.
-        let history = latest(OutputDestination::History);
+        let history = active_requests(steps, step, OutputDestination::History);
+        plan.history_frequency = schedules(&history, history_default);
         if history.is_empty() {
             plan.energies = true;
         }
         let mesh = &model.mesh;
         for request in &history {
-            if request.frequency != OutputFrequency::Default {
-                plan.history_frequency = Schedule::of(request.frequency, period, history_default);
-            }
             for group in &request.groups {
                 match group.scope {
                     OutputScope::Energy => plan.energies = true,
@@ -551,6 +637,16 @@ impl Recorder {
                 }
             }
         }
+        // Requests continued from earlier steps (or repeated in one) may name a series twice.
+        keep_first(&mut plan.history, |s| {
+            (s.variable.clone(), s.region.clone())
+        });
+        keep_first(&mut plan.cavity_history, |s| {
+            (s.variable, s.cavity, s.region.clone())
+        });
+        keep_first(&mut plan.rigid_history, |s| {
+            (s.variable.clone(), s.body, s.region.clone())
+        });
         // Printed output (*NODE PRINT, *EL PRINT): only the step's own requests (CalculiX).
         for request in steps[step]
             .outputs
