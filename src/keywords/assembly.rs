@@ -18,7 +18,9 @@ use super::registry::{required, KeywordSpec, ParamKind::*, Placement, Support};
 use crate::deck::block::Block;
 use crate::deck::source::Span;
 use crate::diag::{did_you_mean, Diagnostic};
+use crate::model::material::NameRef;
 use crate::model::mesh::{axis_angle, Instance, Mesh, RigidMotion, INSTANCE_LABEL_BASE};
+use crate::model::section::Section;
 use crate::model::surface::Surfaces;
 
 pub const SPECS: &[KeywordSpec] = &[
@@ -95,6 +97,13 @@ pub struct PartDef {
     pub origin: Span,
     pub mesh: Mesh,
     pub surfaces: Surfaces,
+    /// Sections defined inside the part (`*SOLID SECTION` and the others): Abaqus/CAE writes
+    /// them there; each instance gets its own copy on `Instance.ELSET`.
+    pub sections: Vec<Section>,
+    /// `model.sections.list.len()` when the part opened (the part's sections follow).
+    section_start: usize,
+    /// The same for `*REBAR` (continuum rebar inside a part is refused).
+    rebar_start: usize,
     pub instanced: bool,
 }
 
@@ -164,6 +173,9 @@ fn part(b: &Block, cx: &mut Decoder<'_>) {
         origin: b.span,
         mesh: Mesh::default(),
         surfaces: Surfaces::default(),
+        sections: Vec::new(),
+        section_start: cx.model.sections.list.len(),
+        rebar_start: cx.model.sections.rebar.len(),
         instanced: false,
     });
     st.open_part = Some(st.parts.len() - 1);
@@ -182,9 +194,29 @@ fn finish_part(cx: &mut Decoder<'_>) {
     cx.model.mesh = aside.mesh;
     cx.model.surfaces = aside.surfaces;
     cx.pending.mesh = aside.pending;
+    let Some(p) = cx.pending.assembly.parts.get(i) else {
+        return;
+    };
+    let (section_start, rebar_start) = (p.section_start, p.rebar_start);
+    let sections = &mut cx.model.sections;
+    let part_sections = sections
+        .list
+        .split_off(section_start.min(sections.list.len()));
+    let part_rebar = sections.rebar.split_off(rebar_start.min(sections.rebar.len()));
+    for r in part_rebar {
+        cx.emit(
+            Diagnostic::error(
+                "tread::deck::not_supported",
+                "not supported yet: *REBAR inside *PART",
+            )
+            .with_label(r.origin, "inside a part")
+            .with_help("define the *REBAR after *END ASSEMBLY, on the instance's element sets (Instance.ELSET)"),
+        );
+    }
     if let Some(p) = cx.pending.assembly.parts.get_mut(i) {
         p.mesh = mesh;
         p.surfaces = surfaces;
+        p.sections = part_sections;
     }
     cx.scope.part = None;
 }
@@ -371,6 +403,9 @@ fn instance(b: &Block, cx: &mut Decoder<'_>) {
             origin: b.span,
             mesh: Mesh::default(),
             surfaces: Surfaces::default(),
+            sections: Vec::new(),
+            section_start: 0,
+            rebar_start: 0,
             instanced: true,
         },
     );
@@ -454,6 +489,15 @@ fn place_instance(
     cx.model
         .surfaces
         .add_instance_copy(&part.surfaces, key, name, node_base, elem_base, placement);
+    for section in &part.sections {
+        let mut copy = section.clone();
+        copy.elset = NameRef {
+            name: format!("{name}.{}", section.elset.name),
+            key: format!("{key}.{}", section.elset.key),
+            span: section.elset.span,
+        };
+        cx.model.sections.list.push(copy);
+    }
     let mesh = &mut cx.model.mesh;
     mesh.instances.add(Instance {
         name: name.to_string(),
@@ -576,6 +620,67 @@ Left.1, Right.Edge
         let local = mesh.nsets.get("LOCAL").expect("Local");
         assert_eq!(local.members.len(), 3);
         assert!(local.members.contains(&r3));
+    }
+
+    /// A part as Abaqus/CAE writes it: its section inside `*PART`, on the part's own set.
+    const PART_WITH_SECTION: &str = "\
+*PART, NAME=Block
+*NODE
+1, 0, 0, 0
+2, 1, 0, 0
+3, 1, 1, 0
+4, 0, 1, 0
+5, 0, 0, 1
+6, 1, 0, 1
+7, 1, 1, 1
+8, 0, 1, 1
+*ELEMENT, TYPE=C3D8, ELSET=Body
+1, 1, 2, 3, 4, 5, 6, 7, 8
+*SOLID SECTION, ELSET=Body, MATERIAL=Rubber
+*END PART
+*ASSEMBLY, NAME=A
+*INSTANCE, NAME=Left, PART=Block
+*END INSTANCE
+*INSTANCE, NAME=Right, PART=Block
+3, 0, 0
+*END INSTANCE
+*END ASSEMBLY
+*MATERIAL, NAME=Rubber
+*HYPERELASTIC, NEO HOOKE
+0.5, 0.02
+";
+
+    /// Requirement (sections inside a part): every instance gets the part's section on its
+    /// own copy of the set, so every element of every instance has a section.
+    #[test]
+    fn sections_inside_a_part_apply_to_every_instance() {
+        let (m, d) = crate::keywords::test_support::load(PART_WITH_SECTION);
+        let codes = crate::keywords::test_support::codes(&d);
+        assert!(codes.is_empty(), "{codes:?}");
+        let elsets: Vec<&str> = m
+            .sections
+            .list
+            .iter()
+            .map(|s| s.elset.key.as_str())
+            .collect();
+        assert_eq!(elsets, ["LEFT.BODY", "RIGHT.BODY"]);
+        for (s, instance) in m.sections.list.iter().zip(["LEFT", "RIGHT"]) {
+            let set = &m.mesh.elsets.sets[s.elset_ix.expect("resolved")];
+            let range = &m.mesh.instances.get(instance).unwrap().elements;
+            assert_eq!(set.members, range.clone().collect::<Vec<u32>>());
+        }
+    }
+
+    /// Requirement (refused, not ignored): continuum `*REBAR` inside a part.
+    #[test]
+    fn rebar_inside_a_part_is_refused() {
+        let deck = PART_WITH_SECTION.replace(
+            "*END PART",
+            "*REBAR, ELEMENT=CONTINUUM, MATERIAL=Rubber, GEOMETRY=ISOPARAMETRIC, NAME=Cords\n1, 0.1, 1.0, 0.5, 1\n*END PART",
+        );
+        let (_, d) = crate::keywords::test_support::load(&deck);
+        let codes = crate::keywords::test_support::codes(&d);
+        assert!(codes.contains(&"tread::deck::not_supported"), "{codes:?}");
     }
 
     #[test]
