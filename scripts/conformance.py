@@ -76,7 +76,7 @@ EXPECTED_PASS = {
     "beamd.inp", "beamidset.inp", "beamnld.inp", "beamnlp.inp", "beamp.inp", "beamp1rotate.inp",
     "beamp2rotate.inp", "beamp2stage.inp", "beampfix.inp", "beampset.inp", "beamwrite.inp",
     "beam10p.inp", "beampis.inp", "spring1.inp", "beamnlmpc.inp", "beampdepmpc.inp", "mpcforce.inp",
-    "beamptied1.inp", "beamptied2.inp", "spring2.inp",
+    "beamptied1.inp", "beamptied2.inp", "spring2.inp", "distcoup.inp",
 }
 # Decks that pass but are not guarded by EXPECTED_PASS, with the reason.
 UNGUARDED = {

@@ -281,6 +281,8 @@ impl<'m> StepLoading<'m> {
         }
         let mut prescribed: Vec<PrescribedDof<'m>> = Vec::new();
         let mut warned = std::collections::HashSet::new();
+        let mut held_rotations: std::collections::HashSet<(u32, u8)> =
+            std::collections::HashSet::new();
         let mut cavity_pressures: Vec<Option<Variation<'m>>> =
             vec![None; system.cavities.list.len()];
         type Drive<'b> = Option<(&'b crate::model::load::Boundary, bool)>;
@@ -327,6 +329,22 @@ impl<'m> StepLoading<'m> {
                     )
                     .with_label(bc.origin, "this boundary condition")
                     .with_help("prescribe the pressure at the REF NODE= of the *FLUID CAVITY"),
+                );
+                continue;
+            }
+            // A distributing coupling's reference node follows its coupling nodes (its
+            // translations are eliminated, it has no rotation dofs of its own).
+            if let Some(coupling) = system
+                .distributing
+                .iter()
+                .find(|c| mesh.nodes_of(active.target).contains(&c.ref_node))
+            {
+                errors.push(
+                    not_supported(
+                        "a *BOUNDARY on the reference node of a *DISTRIBUTING coupling (its motion is the coupling nodes' weighted mean; only loads are applied to it)",
+                        bc.origin,
+                    )
+                    .with_label(coupling.origin, "this coupling"),
                 );
                 continue;
             }
@@ -397,6 +415,25 @@ impl<'m> StepLoading<'m> {
                     }
                     continue;
                 }
+                // The held rotations of a partial kinematic coupling's reference node (it
+                // has no rotation dofs; held at zero they are what the coupling assumes).
+                let nodes = mesh.nodes_of(active.target);
+                if active.dof <= 6
+                    && !nodes.is_empty()
+                    && nodes
+                        .iter()
+                        .all(|n| system.partial_kinematic.iter().any(|c| c.ref_node == *n))
+                {
+                    if bc.kind == BoundaryKind::Displacement && (bc.fixed || bc.magnitude == 0.0) {
+                        held_rotations.extend(nodes.iter().map(|&n| (n, active.dof)));
+                    } else {
+                        errors.push(not_supported(
+                            "a rotation of a partial *KINEMATIC coupling's reference node other than held at zero",
+                            bc.origin,
+                        ));
+                    }
+                    continue;
+                }
                 if !analytical_reference && warned.insert(bc.origin) {
                     warnings.push(
                         Diagnostic::warning(
@@ -450,6 +487,20 @@ impl<'m> StepLoading<'m> {
                         rigid: None,
                     }),
                 }
+            }
+        }
+        for coupling in &system.partial_kinematic {
+            if (4..=6).any(|d| !held_rotations.contains(&(coupling.ref_node, d))) {
+                errors.push(
+                    not_supported(
+                        "a *KINEMATIC coupling of some translations whose reference node's rotations are free (the coupled components would turn with them)",
+                        coupling.origin,
+                    )
+                    .with_help(format!(
+                        "hold the reference node's rotations in this step (*BOUNDARY: {}, 4, 6), or couple all translations (data line `1, 3`)",
+                        mesh.nodes.labels[coupling.ref_node as usize]
+                    )),
+                );
             }
         }
         // Rigid bodies: all six dofs given (prescribed motion), none (free, explicit) or some
@@ -667,9 +718,45 @@ impl<'m> StepLoading<'m> {
                 }
                 Load::Concentrated(c) => {
                     if c.dof > 3 {
+                        let nodes = mesh.nodes_of(c.target);
+                        // Moments on a distributing coupling's reference node: the forces
+                        // Σ_k M_k ∂θ_k/∂u on its coupling nodes (analysis::coupling).
+                        let couplings: Vec<_> = nodes
+                            .iter()
+                            .filter_map(|&n| system.distributing.iter().find(|d| d.ref_node == n))
+                            .collect();
+                        if c.dof <= 6 && !couplings.is_empty() {
+                            if couplings.len() != nodes.len() {
+                                errors.push(not_supported(
+                                    "*CLOAD on rotational degrees of freedom of nodes that are no rigid-body or distributing-coupling reference node (solid-element nodes have none)",
+                                    c.origin,
+                                ));
+                                continue;
+                            }
+                            for coupling in couplings {
+                                let Some(rotation) = &coupling.rotation else {
+                                    errors.push(
+                                        Diagnostic::error(
+                                            "tread::run::moment_on_released_rotation",
+                                            "a moment on the reference node of a *DISTRIBUTING coupling whose rotations are released",
+                                        )
+                                        .with_label(c.origin, "this moment")
+                                        .with_label(coupling.origin, "rotations released by its data line")
+                                        .with_help("couple the rotations too (a *DISTRIBUTING data line `1, 6`, or none)"),
+                                    );
+                                    continue;
+                                };
+                                for &(dof, coefficient) in &rotation[(c.dof - 4) as usize] {
+                                    nodal.push(NodalLoad {
+                                        dof: dof as usize,
+                                        variation: variation(c.magnitude * coefficient),
+                                    });
+                                }
+                            }
+                            continue;
+                        }
                         // Moments on rigid-body reference nodes (analysis::rigid_body); solid
                         // nodes have no rotations.
-                        let nodes = mesh.nodes_of(c.target);
                         let on_bodies: Vec<usize> = nodes
                             .iter()
                             .filter_map(|&n| system.rigid.by_ref_node(n))
@@ -694,7 +781,10 @@ impl<'m> StepLoading<'m> {
                         let dof = 3 * node as usize + (c.dof - 1) as usize;
                         // A rigid-body reference node carries its body's dofs even without
                         // an element of its own.
-                        if !system.active[dof] && system.rigid.by_ref_node(node).is_none() {
+                        if !system.active[dof]
+                            && system.rigid.by_ref_node(node).is_none()
+                            && !system.constraints.is_dependent(dof)
+                        {
                             errors.push(
                                 Diagnostic::error(
                                     "tread::run::unconnected_node",

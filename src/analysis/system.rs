@@ -152,6 +152,12 @@ pub struct System<'m> {
     pub artificial_energy: Vec<f64>,
     /// `*EQUATION` constraints, eliminated (master-slave).
     pub constraints: LinearConstraints,
+    /// `*COUPLING` + `*DISTRIBUTING` constraints (their translations are in `constraints`;
+    /// their rotation forms spread moments on the reference node, `analysis::loading`).
+    pub distributing: Vec<super::coupling::DistributingCoupling>,
+    /// `*KINEMATIC` couplings of some translations (in `constraints`; their reference
+    /// nodes' rotations must be held, `analysis::loading`).
+    pub partial_kinematic: Vec<super::coupling::PartialKinematicCoupling>,
     /// Dof transformation of each assembly entry that touches an eliminated dof.
     transforms: std::collections::HashMap<usize, (Vec<u32>, DofTransform)>,
     /// Element forces on the unreduced dofs minus what the elimination moved to the masters,
@@ -274,6 +280,11 @@ impl<'m> System<'m> {
             let origin = mesh.elements.origin[e as usize];
             let label = mesh.elements.labels[e as usize];
             if ty.family() == Family::Fluid && fluid_facets.contains(&e) {
+                continue;
+            }
+            // A distributing coupling element only names the coupling's reference node
+            // (analysis::coupling).
+            if ty == crate::model::element_type::ElementType::DCOUP3D {
                 continue;
             }
             if matches!(ty.family(), Family::Connector | Family::Point) {
@@ -445,6 +456,54 @@ impl<'m> System<'m> {
             }
             Err(d) => diagnostics.extend(d),
         }
+        // *COUPLING + *DISTRIBUTING: the reference node's translations follow the weighted
+        // mean motion of the coupling nodes (analysis::coupling).
+        let distributing = match super::coupling::distributing_couplings(model) {
+            Ok(list) => list,
+            Err(d) => {
+                diagnostics.extend(d);
+                Vec::new()
+            }
+        };
+        for coupling in &distributing {
+            for (k, form) in coupling.translation.iter().enumerate() {
+                if let Err(e) = constraints.insert(
+                    mesh,
+                    3 * coupling.ref_node + k as u32,
+                    form.clone(),
+                    coupling.origin,
+                    "*COUPLING, *DISTRIBUTING",
+                ) {
+                    diagnostics.push(e);
+                    break;
+                }
+            }
+        }
+        // *KINEMATIC of some translations: u_i,k = u_ref,k (analysis::coupling).
+        let partial_kinematic = match super::coupling::partial_kinematic_couplings(model) {
+            Ok(list) => list,
+            Err(d) => {
+                diagnostics.extend(d);
+                Vec::new()
+            }
+        };
+        'couplings: for coupling in &partial_kinematic {
+            for &n in &coupling.nodes {
+                for &k in &coupling.components {
+                    let master = vec![(3 * coupling.ref_node + k as u32, 1.0)];
+                    if let Err(e) = constraints.insert(
+                        mesh,
+                        3 * n + k as u32,
+                        master,
+                        coupling.origin,
+                        "*COUPLING, *KINEMATIC",
+                    ) {
+                        diagnostics.push(e);
+                        continue 'couplings;
+                    }
+                }
+            }
+        }
         if let Err(d) = constraints.resolve_chains(mesh) {
             diagnostics.push(d);
         }
@@ -510,6 +569,13 @@ impl<'m> System<'m> {
             }
         }
         // --- end contact ---
+        // The coupled translations of a partial kinematic coupling's reference node carry
+        // its coupling nodes (their elements reach it through the elimination).
+        for coupling in &partial_kinematic {
+            for &k in &coupling.components {
+                active[3 * coupling.ref_node as usize + k as usize] = true;
+            }
+        }
         let mut table = ElementDofTable::new();
         let mut transforms = std::collections::HashMap::new();
         for (index, dofs) in element_dofs.iter().enumerate() {
@@ -651,6 +717,8 @@ impl<'m> System<'m> {
             symmetric_load_stiffness: false,
             artificial_energy: vec![0.0; element_count],
             constraints,
+            distributing,
+            partial_kinematic,
             transforms,
             elimination_correction: vec![0.0; dof_count],
             cavities,
@@ -1608,6 +1676,14 @@ impl LinearConstraints {
                     f[m as usize] += c * fd;
                 }
             }
+        }
+    }
+
+    /// Set every dependent dof of a per-dof vector (velocities, accelerations) from its
+    /// masters.
+    pub fn apply_flat(&self, v: &mut [f64]) {
+        for (&d, masters) in &self.dependent {
+            v[d as usize] = masters.iter().map(|&(m, c)| c * v[m as usize]).sum();
         }
     }
 

@@ -20,7 +20,8 @@ use crate::deck::block::{Block, Field};
 use crate::deck::syntax::ParamValue;
 use crate::diag::{did_you_mean, Diagnostic};
 use crate::model::constraint::{
-    Coupling, CouplingKind, Embedded, Equation, EquationTerm, RefNodePosition, RigidBody, Tie,
+    Coupling, CouplingKind, DistributingWeight, Embedded, Equation, EquationTerm, RefNodePosition,
+    RigidBody, Tie,
 };
 use crate::model::mesh::NodeRef;
 
@@ -67,9 +68,32 @@ pub const SPECS: &[KeywordSpec] = &[
         params: &[],
         open_params: false,
         data: "first dof, last dof (no data line: all six)",
-        doc: "Kinematic coupling: the listed degrees of freedom of the surface nodes follow the reference node rigidly. The solver runs couplings that constrain all of dofs 1-3 (as a rigid body tie of the surface nodes, any procedure); fewer translations are not supported yet.",
+        doc: "Kinematic coupling: the listed degrees of freedom of the surface nodes follow the reference node rigidly. Couplings of all of dofs 1-3 run as a rigid body tie of the surface nodes (any procedure); couplings of some translations tie those components to the reference node, whose rotations the step must hold.",
         support: Support::Model,
         decode: kinematic,
+    },
+    KeywordSpec {
+        name: "DISTRIBUTING",
+        placement: Placement::OptionOf(&["COUPLING"]),
+        params: &[
+            param("COUPLING", Choice(&["CONTINUUM", "STRUCTURAL"]), "CONTINUUM (default): the coupling nodes' translations drive the reference node; STRUCTURAL (nodes with rotations) is not supported"),
+            param("WEIGHTING METHOD", Choice(&["UNIFORM", "LINEAR", "QUADRATIC", "CUBIC"]), "weight of a coupling node against its distance from the reference node (default UNIFORM)"),
+        ],
+        open_params: false,
+        data: "first dof, last dof (no data line: all six; translations are always coupled)",
+        doc: "Distributing coupling: the reference node follows the weighted mean motion of the surface nodes, and its forces and moments are spread over them by their weights (small-rotation form). Rotations of the reference node (moments, UR boundary conditions) are not supported yet.",
+        support: Support::Model,
+        decode: distributing,
+    },
+    KeywordSpec {
+        name: "DISTRIBUTING COUPLING",
+        placement: Placement::Model,
+        params: &[required("ELSET", Label, "the DCOUP3D element whose node is the reference node")],
+        open_params: false,
+        data: "coupling node or node set, weight factor",
+        doc: "Distributing coupling element (Abaqus DCOUP3D, CalculiX): a force on the element's node is spread over the coupling nodes by their weights; the node moves with their weighted mean translation (its position does not matter).",
+        support: Support::Model,
+        decode: distributing_coupling,
     },
     KeywordSpec {
         name: "EQUATION",
@@ -230,6 +254,7 @@ fn coupling(b: &Block, cx: &mut Decoder<'_>) {
         influence_radius: radius,
         orientation: None,
         kind: CouplingKind::Undefined,
+        weighted_nodes: Vec::new(),
         origin: b.span,
     });
     let i = c.couplings.len() - 1;
@@ -238,6 +263,129 @@ fn coupling(b: &Block, cx: &mut Decoder<'_>) {
 }
 
 fn kinematic(b: &Block, cx: &mut Decoder<'_>) {
+    let dofs = coupling_dofs(b, cx);
+    if let Some(c) = cx.model.constraints.couplings.last_mut() {
+        c.kind = CouplingKind::Kinematic { dofs };
+    }
+}
+
+fn distributing(b: &Block, cx: &mut Decoder<'_>) {
+    if let Some(v) = b.value("COUPLING") {
+        if v.label_key() == "STRUCTURAL" {
+            cx.error_at(
+                v.span,
+                "tread::deck::not_supported",
+                "not supported yet: *DISTRIBUTING, COUPLING=STRUCTURAL",
+                "structural coupling uses the rotations of the coupling nodes, which solid-element nodes do not have",
+                "use COUPLING=CONTINUUM (the default)",
+            );
+        }
+    }
+    let weighting = match b.value("WEIGHTINGMETHOD").map(|v| v.label_key()).as_deref() {
+        Some("LINEAR") => DistributingWeight::Linear,
+        Some("QUADRATIC") => DistributingWeight::Quadratic,
+        Some("CUBIC") => DistributingWeight::Cubic,
+        _ => DistributingWeight::Uniform,
+    };
+    let mut dofs = coupling_dofs(b, cx);
+    // Abaqus releases rotations only: the translations are always coupled.
+    for d in 1..=3 {
+        if !dofs.contains(&d) {
+            dofs.push(d);
+        }
+    }
+    dofs.sort_unstable();
+    if let Some(c) = cx.model.constraints.couplings.last_mut() {
+        c.kind = CouplingKind::Distributing { dofs, weighting };
+    }
+}
+
+fn distributing_coupling(b: &Block, cx: &mut Decoder<'_>) {
+    let Some(elset) = b.value("ELSET") else {
+        return;
+    };
+    let c = &mut cx.model.constraints;
+    c.couplings.push(Coupling {
+        name: format!("DISTRIBUTING COUPLING {}", elset.text),
+        key: format!("DISTRIBUTING COUPLING {}", elset.label_key()),
+        ref_node: None,
+        surface: None,
+        influence_radius: None,
+        orientation: None,
+        // The element's node carries no rotations: the translations are its whole motion.
+        kind: CouplingKind::Distributing {
+            dofs: vec![1, 2, 3],
+            weighting: DistributingWeight::Uniform,
+        },
+        weighted_nodes: Vec::new(),
+        origin: b.span,
+    });
+    let i = c.couplings.len() - 1;
+    let block = block_index(cx, b);
+    cx.pending.constraint.couplings.push((i, block));
+}
+
+/// `*DISTRIBUTING COUPLING`, once every block is decoded (the sets may follow it): the
+/// reference node from the DCOUP3D element of ELSET, the weighted coupling nodes from the
+/// data lines.
+fn resolve_distributing_coupling(cx: &mut Decoder<'_>, b: &Block, i: usize) {
+    use crate::model::element_type::ElementType;
+    let sources = cx.sources;
+    let elset = with_value(cx, b, "ELSET", |cx, v| resolve_set_param(cx, v, false));
+    let ref_node = elset.and_then(|s| {
+        let mesh = &cx.model.mesh;
+        let element = mesh.elsets.sets[s]
+            .members
+            .iter()
+            .copied()
+            .find(|&e| mesh.elements.types[e as usize] == ElementType::DCOUP3D);
+        element.map(|e| mesh.elements.nodes(e)[0])
+    });
+    if elset.is_some() && ref_node.is_none() {
+        if let Some(v) = b.value("ELSET") {
+            cx.emit(
+                Diagnostic::error(
+                    "tread::deck::no_coupling_element",
+                    format!("element set {} holds no DCOUP3D element", v.text),
+                )
+                .with_label(v.span, "no distributing coupling element")
+                .with_help(
+                    "define the reference node as *ELEMENT, TYPE=DCOUP3D and name its set in ELSET",
+                ),
+            );
+        }
+    }
+    let mut weighted = Vec::new();
+    for line in &b.data {
+        let f = line.fields(sources);
+        let Some(first) = f.first() else {
+            continue;
+        };
+        let Some(target) = resolve_node_ref(cx, first) else {
+            continue;
+        };
+        let Some(w) = cx.real(f.get(1), "weight factor", line.span) else {
+            continue;
+        };
+        if w.is_nan() || w <= 0.0 {
+            cx.emit(
+                Diagnostic::error("tread::deck::bad_weight", format!("weight factor {w} is not positive"))
+                    .with_label(line.span, "node, weight")
+                    .with_help("weight factors are positive (CalculiX and Abaqus spread the force in proportion to them)"),
+            );
+            continue;
+        }
+        weighted.push((target, w));
+    }
+    if let Some(c) = cx.model.constraints.couplings.get_mut(i) {
+        c.ref_node = ref_node;
+        c.weighted_nodes = weighted;
+    }
+}
+
+/// The data lines of `*KINEMATIC` and `*DISTRIBUTING`: `first dof, last dof` ranges, sorted;
+/// no data line is all six.
+fn coupling_dofs(b: &Block, cx: &mut Decoder<'_>) -> Vec<u8> {
     let sources = cx.sources;
     let mut dofs: Vec<u8> = Vec::new();
     for line in &b.data {
@@ -267,9 +415,7 @@ fn kinematic(b: &Block, cx: &mut Decoder<'_>) {
         dofs = (1..=6).collect();
     }
     dofs.sort_unstable();
-    if let Some(c) = cx.model.constraints.couplings.last_mut() {
-        c.kind = CouplingKind::Kinematic { dofs };
-    }
+    dofs
 }
 
 fn equation(b: &Block, cx: &mut Decoder<'_>) {
@@ -630,6 +776,10 @@ pub fn validate(cx: &mut Decoder<'_>) {
         let Some(b) = deck.blocks.get(bi) else {
             continue;
         };
+        if b.key == "DISTRIBUTINGCOUPLING" {
+            resolve_distributing_coupling(cx, b, i);
+            continue;
+        }
         let ref_node = with_value(cx, b, "REFNODE", resolve_single_node);
         let surface = with_value(cx, b, "SURFACE", resolve_surface_param);
         let orientation = with_value(cx, b, "ORIENTATION", |cx, v| {
@@ -659,10 +809,10 @@ pub fn validate(cx: &mut Decoder<'_>) {
             cx.emit(
                 Diagnostic::error(
                     "tread::deck::incomplete_coupling",
-                    "*COUPLING is not followed by *KINEMATIC",
+                    "*COUPLING is not followed by *KINEMATIC or *DISTRIBUTING",
                 )
                 .with_label(b.name.span, "coupling without its kind")
-                .with_help("add *KINEMATIC (with dof ranges, or no data line for all six) right after *COUPLING"),
+                .with_help("add *KINEMATIC or *DISTRIBUTING (with dof ranges, or no data line for all six) right after *COUPLING"),
             );
         }
         if let Some(c) = cx.model.constraints.couplings.get_mut(i) {
@@ -770,12 +920,34 @@ SKIN, SPOS
             "{codes:?}"
         );
         let (_, codes) = load(&format!(
-            "{MESH}*COUPLING, CONSTRAINT NAME=C, REF NODE=100, SURFACE=Face\n*DISTRIBUTING\n"
+            "{MESH}*COUPLING, CONSTRAINT NAME=C, REF NODE=100, SURFACE=Face\n*STEP\n*STATIC\n*END STEP\n"
         ));
-        assert!(codes.contains(&"tread::deck::not_supported"), "{codes:?}");
         assert!(
             codes.contains(&"tread::deck::incomplete_coupling"),
             "{codes:?}"
+        );
+        let (_, codes) = load(&format!(
+            "{MESH}*COUPLING, CONSTRAINT NAME=C, REF NODE=100, SURFACE=Face\n*DISTRIBUTING, COUPLING=STRUCTURAL\n"
+        ));
+        assert!(codes.contains(&"tread::deck::not_supported"), "{codes:?}");
+    }
+
+    /// Requirement (*DISTRIBUTING): the weighting method is read, and a data line that
+    /// releases rotations still couples every translation (Abaqus releases rotations only).
+    #[test]
+    fn distributing_coupling_keeps_the_translations_and_reads_its_weighting() {
+        let deck = format!(
+            "{MESH}*COUPLING, CONSTRAINT NAME=Hub, REF NODE=100, SURFACE=Face\n\
+             *DISTRIBUTING, WEIGHTING METHOD=CUBIC\n4, 6\n"
+        );
+        let (m, codes) = load(&deck);
+        assert!(codes.is_empty(), "{codes:?}");
+        assert_eq!(
+            m.constraints.coupling("HUB").expect("Hub").kind,
+            CouplingKind::Distributing {
+                dofs: vec![1, 2, 3, 4, 5, 6],
+                weighting: crate::model::constraint::DistributingWeight::Cubic
+            }
         );
     }
 

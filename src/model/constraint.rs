@@ -44,6 +44,41 @@ pub enum CouplingKind {
     /// `*KINEMATIC`: the constrained degrees of freedom (1..6) of the surface nodes follow
     /// the reference node rigidly.
     Kinematic { dofs: Vec<u8> },
+    /// `*DISTRIBUTING`: the reference node moves with the weighted average motion of the
+    /// coupling nodes, and its loads are spread over them by their weights. Translations
+    /// are always coupled (Abaqus releases rotations only); `dofs` lists the coupled dofs.
+    Distributing {
+        dofs: Vec<u8>,
+        weighting: DistributingWeight,
+    },
+}
+
+/// `WEIGHTING METHOD=` of `*DISTRIBUTING` (Abaqus Keywords Reference): the weight of a
+/// coupling node as a function of ρ = r / r₀, its distance r from the reference node over
+/// the influence radius r₀ (the distance of the farthest coupling node when no INFLUENCE
+/// RADIUS is given).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum DistributingWeight {
+    /// w = 1 (default).
+    Uniform,
+    /// w = 1 − ρ.
+    Linear,
+    /// w = 1 − ρ².
+    Quadratic,
+    /// w = 1 − 3ρ² + 2ρ³.
+    Cubic,
+}
+
+impl DistributingWeight {
+    /// The weight at ρ = r / r₀ (0 ≤ ρ ≤ 1).
+    pub fn at(self, rho: f64) -> f64 {
+        match self {
+            DistributingWeight::Uniform => 1.0,
+            DistributingWeight::Linear => 1.0 - rho,
+            DistributingWeight::Quadratic => 1.0 - rho * rho,
+            DistributingWeight::Cubic => 1.0 - 3.0 * rho * rho + 2.0 * rho * rho * rho,
+        }
+    }
 }
 
 /// One `*COUPLING`.
@@ -59,6 +94,9 @@ pub struct Coupling {
     /// `ORIENTATION=`: index into `orientations.list`.
     pub orientation: Option<usize>,
     pub kind: CouplingKind,
+    /// `*DISTRIBUTING COUPLING` (DCOUP3D element): the coupling nodes with their weight
+    /// factors, instead of a surface.
+    pub weighted_nodes: Vec<(NodeRef, f64)>,
     pub origin: Span,
 }
 

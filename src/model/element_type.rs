@@ -60,7 +60,8 @@ pub enum Family {
     Fluid,
     /// Springs and dashpots.
     Connector,
-    /// Point masses and rotary inertias.
+    /// Point masses, rotary inertias and distributing coupling elements (DCOUP3D: the
+    /// reference node of a `*DISTRIBUTING COUPLING`).
     Point,
     /// Rigid elements (discrete rigid surfaces).
     Rigid,
@@ -142,6 +143,7 @@ element_types! {
     DASHPOT2 = "DASHPOT2", 2, Connector, 1;
     MASS = "MASS", 1, Point, 0;
     ROTARYI = "ROTARYI", 1, Point, 0;
+    DCOUP3D = "DCOUP3D", 1, Point, 0;
     R3D3 = "R3D3", 3, Rigid, 2;
     R3D4 = "R3D4", 4, Rigid, 2;
     RAX2 = "RAX2", 2, Rigid, 1;

@@ -176,7 +176,7 @@ pub fn vtk_cell_for(element_type: ElementType) -> Option<VtkCellMapping> {
             cell_type: V::Quad,
             abaqus_position: &FLUID_FACE_FROM_ABAQUS,
         },
-        E::SPRING1 | E::DASHPOT1 | E::MASS | E::ROTARYI => identity(V::Vertex),
+        E::SPRING1 | E::DASHPOT1 | E::MASS | E::ROTARYI | E::DCOUP3D => identity(V::Vertex),
     };
     Some(mapping)
 }

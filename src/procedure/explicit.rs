@@ -117,6 +117,7 @@ impl ScaledMass {
                 }
             }
         }
+        system.constraints.lump_dependent_mass(&mut self.scaled);
     }
 
     /// Added mass in percent of the model's mass.
@@ -253,15 +254,6 @@ pub fn run_step(
         }
     }
     let mut refused = Vec::new();
-    if let (false, Some(eq)) = (
-        system.constraints.dependent.is_empty(),
-        model.constraints.equations.first(),
-    ) {
-        refused.push(not_supported("*EQUATION in *DYNAMIC EXPLICIT", eq.origin));
-    }
-    if let Some(t) = model.constraints.ties.first() {
-        refused.push(not_supported("*TIE in *DYNAMIC EXPLICIT", t.origin));
-    }
     if let Some(e) = model.constraints.embedded.first() {
         refused.push(not_supported(
             "*EMBEDDED ELEMENT in *DYNAMIC EXPLICIT",
@@ -295,10 +287,13 @@ pub fn run_step(
     if let Err(d) = system.cavities.start_step(&loading.cavity_prescribed()) {
         return Err(fail(vec![d], stats));
     }
-    let base_mass = match lumped_mass(system) {
+    let mut base_mass = match lumped_mass(system) {
         Ok(m) => m,
         Err(d) => return Err(fail(d, stats)),
     };
+    // Eliminated dofs (*TIE slaves, *EQUATION and distributing-coupling dependents) carry
+    // no mass of their own: it moves to their masters.
+    system.constraints.lump_dependent_mass(&mut base_mass);
     // Mass-scaling definitions in effect (Abaqus Analysis User's Guide, "Mass scaling":
     // definitions given in a step stay in effect in the later steps until a step redefines
     // them): the step's own, or those of the latest earlier step that gave any. The fixed
@@ -414,6 +409,12 @@ pub fn run_step(
     // prescribed rigid body move at its rigid velocity).
     for (dof, value) in loading.start_velocities() {
         v_half[dof] = value;
+    }
+    // Eliminated dofs move with their masters (linear constraints: velocities too).
+    let eliminating = !system.constraints.dependent.is_empty();
+    if eliminating {
+        system.constraints.apply(&mut u);
+        system.constraints.apply_flat(&mut v_half);
     }
     let mut velocity = v_half.clone();
     let mut acceleration = vec![0.0; n_dof];
@@ -738,6 +739,12 @@ pub fn run_step(
             acceleration[dof] = (v - v_half[dof]) / average;
             *next = value;
         }
+        // Eliminated dofs: their forces act on their masters (f_m += c f_d), whose
+        // acceleration the dependent dofs then follow.
+        if eliminating {
+            system.constraints.transfer_forces(&mut external);
+            system.constraints.transfer_forces(&mut internal);
+        }
         if !free.is_empty() {
             let started = started_if(part_timing);
             // The last increment only records the bodies (a half kick to t_n, no drift); their
@@ -772,6 +779,10 @@ pub fn run_step(
                 reaction[dof] = m[dof] * acceleration[dof] + internal[dof] - external[dof];
             }
             velocity[dof] = v_half[dof] + 0.5 * dt_previous * acceleration[dof];
+        }
+        if eliminating {
+            system.constraints.apply_flat(&mut acceleration);
+            system.constraints.apply_flat(&mut velocity);
         }
         if let Some(dof) = acceleration.iter().position(|a| !a.is_finite()) {
             let node = dof / 3;
@@ -920,6 +931,10 @@ pub fn run_step(
                 v_half[dof] = (value - u_previous[dof / 3][dof % 3]) / dt_next;
                 flat[dof] = value;
             }
+        }
+        if eliminating {
+            system.constraints.apply(&mut u);
+            system.constraints.apply_flat(&mut v_half);
         }
         time = if dt_next == remaining {
             period

@@ -170,13 +170,24 @@ pub fn noisy_loop_recording(
 /// (elements numbered from 1, i fastest) on the grid of node labels 1 + i + (nx+1)(j +
 /// (ny+1)k): the connectivity every block-building test writes.
 pub fn brick_elements(nx: usize, ny: usize, nz: usize) -> String {
-    let id = |i: usize, j: usize, k: usize| 1 + i + (nx + 1) * (j + (ny + 1) * k);
+    hex_elements([nx, ny, nz], 1, |i, j, k| {
+        1 + i + (nx + 1) * (j + (ny + 1) * k)
+    })
+}
+
+/// The `*ELEMENT` data lines of `nx × ny × nz` C3D8-ordered bricks on a structured grid
+/// whose node (i, j, k) has label `id(i, j, k)` (offset grids, rings that close on
+/// themselves), elements numbered from `first`, i fastest.
+pub fn hex_elements(
+    [nx, ny, nz]: [usize; 3],
+    first: usize,
+    id: impl Fn(usize, usize, usize) -> usize,
+) -> String {
     let mut s = String::new();
-    let mut e = 0;
+    let mut e = first;
     for k in 0..nz {
         for j in 0..ny {
             for i in 0..nx {
-                e += 1;
                 s += &format!(
                     "{e}, {}, {}, {}, {}, {}, {}, {}, {}\n",
                     id(i, j, k),
@@ -188,6 +199,7 @@ pub fn brick_elements(nx: usize, ny: usize, nz: usize) -> String {
                     id(i + 1, j + 1, k + 1),
                     id(i, j + 1, k + 1)
                 );
+                e += 1;
             }
         }
     }

@@ -27,22 +27,23 @@ fn top_layer(n: usize, m: usize) -> String {
 #[test]
 fn coupled_face_follows_a_quarter_turn_in_every_procedure() {
     let half_pi = std::f64::consts::FRAC_PI_2;
-    let (n, m) = (2, 2);
+    let n = 2;
     let (xr, yr, zr) = (0.3, 0.6, 1.5);
     for (name, procedure) in [
         ("static", "*STATIC\n0.1, 1."),
         ("dynamic", "*DYNAMIC, ALPHA=0., DIRECT\n0.05, 1."),
         ("explicit", "*DYNAMIC EXPLICIT\n, 1."),
     ] {
-        let deck = format!(
-            "{}{}{RUBBER}*SURFACE, NAME=TOPFACE, TYPE=ELEMENT\nTOPEL, S2\n\
-             *NODE, NSET=HUB\n10000, {xr}, {yr}, {zr}\n\
-             *COUPLING, CONSTRAINT NAME=HUBC, REF NODE=10000, SURFACE=TOPFACE\n*KINEMATIC\n\
-             *STEP, NLGEOM\n{procedure}\n\
-             *BOUNDARY\nHUB, 1, 2\nHUB, 3, 3, 0.2\nHUB, 4, 5\nHUB, 6, 6, {half_pi}\n\
-             *OUTPUT, FIELD\n*NODE OUTPUT\nU\n*END STEP\n",
-            block(n, m, 1.0, 1.0, "C3D8H"),
-            top_layer(n, m)
+        let deck = coupled_block(
+            "C3D8H",
+            RUBBER,
+            [xr, yr, zr],
+            "*KINEMATIC\n",
+            &format!(
+                "*STEP, NLGEOM\n{procedure}\n\
+                 *BOUNDARY\nHUB, 1, 2\nHUB, 3, 3, 0.2\nHUB, 4, 5\nHUB, 6, 6, {half_pi}\n\
+                 *OUTPUT, FIELD\n*NODE OUTPUT\nU\n*END STEP\n"
+            ),
         );
         let (_dir, result) = run_text(name, &deck);
         let summary = ok(result);
@@ -146,19 +147,19 @@ fn pulled_coupling_carries_the_closed_form_reaction() {
 #[test]
 fn follower_force_turns_with_the_hub() {
     let half_pi = std::f64::consts::FRAC_PI_2;
-    let (n, m) = (2, 2);
     let run = |name: &str, load: &str| {
-        let deck = format!(
-            "{}{}{RUBBER}*SURFACE, NAME=TOPFACE, TYPE=ELEMENT\nTOPEL, S2\n\
-             *NODE, NSET=HUB\n10000, 0.5, 0.5, 1.2\n\
-             *COUPLING, CONSTRAINT NAME=HUBC, REF NODE=10000, SURFACE=TOPFACE\n*KINEMATIC\n\
-             *BOUNDARY\nBOTTOM, 1, 3\n\
-             *STEP, NLGEOM, INC=100\n*STATIC\n0.1, 1., 1e-4, 0.1\n\
-             *BOUNDARY\nHUB, 4, 5\nHUB, 6, 6, {half_pi}\n{load}\
-             *OUTPUT, FIELD\n*NODE OUTPUT\nU\n\
-             *OUTPUT, HISTORY\n*NODE OUTPUT, NSET=BOTTOM\nRF1, RF2\n*END STEP\n",
-            block(n, m, 1.0, 1.0, "C3D8H"),
-            top_layer(n, m)
+        let deck = coupled_block(
+            "C3D8H",
+            RUBBER,
+            [0.5, 0.5, 1.2],
+            "*KINEMATIC\n",
+            &format!(
+                "*BOUNDARY\nBOTTOM, 1, 3\n\
+                 *STEP, NLGEOM, INC=100\n*STATIC\n0.1, 1., 1e-4, 0.1\n\
+                 *BOUNDARY\nHUB, 4, 5\nHUB, 6, 6, {half_pi}\n{load}\
+                 *OUTPUT, FIELD\n*NODE OUTPUT\nU\n\
+                 *OUTPUT, HISTORY\n*NODE OUTPUT, NSET=BOTTOM\nRF1, RF2\n*END STEP\n"
+            ),
         );
         let (_dir, result) = run_text(name, &deck);
         let summary = ok(result);
@@ -185,5 +186,262 @@ fn follower_force_turns_with_the_hub() {
     assert!(
         (rf2 + 0.05).abs() < 1e-6 && rf1.abs() < 1e-6,
         "RF = ({rf1}, {rf2})"
+    );
+}
+
+/// A unit block of 2 × 2 × 2 `element`s with `material` (its section on EALL), the top
+/// faces the element surface TOPFACE coupled by `kind` (`*KINEMATIC` or `*DISTRIBUTING`
+/// with their data lines) to a reference node 10000 (NSET HUB) at `hub`, then `rest`.
+fn coupled_block(element: &str, material: &str, hub: [f64; 3], kind: &str, rest: &str) -> String {
+    format!(
+        "{}{}{material}*SURFACE, NAME=TOPFACE, TYPE=ELEMENT\nTOPEL, S2\n\
+         *NODE, NSET=HUB\n10000, {}, {}, {}\n\
+         *COUPLING, CONSTRAINT NAME=HUBC, REF NODE=10000, SURFACE=TOPFACE\n{kind}{rest}",
+        block(2, 2, 1.0, 1.0, element),
+        top_layer(2, 2),
+        hub[0],
+        hub[1],
+        hub[2]
+    )
+}
+
+/// [`coupled_block`] of linear elastic C3D8 (E = 100, ν given, density 1) on rollers at the
+/// bottom (node 1 held in 1-2, node 3 in 2), then `step`.
+fn hub_block(nu: f64, hub: [f64; 3], kind: &str, step: &str) -> String {
+    coupled_block(
+        "C3D8",
+        &format!(
+            "*MATERIAL, NAME=EL\n*ELASTIC\n100., {nu}\n*DENSITY\n1.\n\
+             *SOLID SECTION, ELSET=EALL, MATERIAL=EL\n"
+        ),
+        hub,
+        kind,
+        &format!("*BOUNDARY\nBOTTOM, 3, 3\n1, 1, 2\n3, 2, 2\n{step}"),
+    )
+}
+
+/// Per node: a vector of a field.
+type Field = Vec<[f64; 3]>;
+
+/// The reference coordinates, end-of-step displacements and reaction forces of the first
+/// step.
+fn end_state(name: &str, deck: &str) -> (Field, Field, Field) {
+    let (_dir, result) = run_text(name, deck);
+    let summary = ok(result);
+    let odb = Odb::open(&summary.odb).unwrap();
+    let s = &odb.step_names().unwrap()[0];
+    let last = odb.frames(s).unwrap().len() - 1;
+    let u = odb.nodal_field(s, NodalVariable::U, last).unwrap();
+    let rf = odb.nodal_field(s, NodalVariable::RF, last).unwrap();
+    (odb.model().unwrap().coordinates, u, rf)
+}
+
+const DISTRIBUTING: &str = "*DISTRIBUTING\n";
+
+/// Requirement (distributing coupling, closed form, every procedure): a force F3 = 1 on a
+/// reference node above the centre of the top face (E = 100, ν = 0) is spread over the face
+/// by the nodes' tributary areas, the consistent load of a uniform traction: uniaxial stress
+/// 1, every top node and the reference node move by U3 = F L / (E A) = 0.01 within 1e-12 in
+/// `*STATIC`. In `*DYNAMIC` and `*DYNAMIC EXPLICIT` (the same force, ramped) the reference
+/// node's U3 equals the area-weighted mean of the top nodes' U3 (1/16 corners, 1/8 edges,
+/// 1/4 centre) within 1e-12 at the end of the step.
+#[test]
+fn distributing_coupling_spreads_a_force_as_a_uniform_traction() {
+    let output = "*OUTPUT, FIELD\n*NODE OUTPUT\nU, RF\n*END STEP\n";
+    for (name, procedure) in [
+        ("static", "*STATIC\n1., 1."),
+        ("dynamic", "*DYNAMIC, ALPHA=0., DIRECT\n0.05, 0.5"),
+        ("explicit", "*DYNAMIC EXPLICIT\n, 0.2"),
+    ] {
+        let step = format!("*STEP\n{procedure}\n*CLOAD\n10000, 3, 1.\n{output}");
+        let deck = hub_block(0.0, [0.5, 0.5, 1.5], DISTRIBUTING, &step);
+        let (x, u, _) = end_state(name, &deck);
+        let hub = x.iter().position(|p| p[2] == 1.5).expect("hub");
+        let mut mean = 0.0;
+        let mut worst = 0.0f64;
+        for (p, un) in x.iter().zip(&u) {
+            if (p[2] - 1.0).abs() > 1e-12 {
+                continue;
+            }
+            let edges = [p[0], p[1]]
+                .iter()
+                .filter(|c| (*c - 0.5).abs() > 0.25)
+                .count();
+            mean += [0.25, 0.125, 0.0625][edges] * un[2];
+            worst = worst.max((un[2] - 0.01).abs());
+        }
+        let off = (u[hub][2] - mean).abs();
+        eprintln!(
+            "{name}: hub U3 {:.12}, weighted mean of the face {mean:.12}, top nodes off 0.01 by {worst:.2e}",
+            u[hub][2]
+        );
+        assert!(off < 1e-12, "{name}: hub off the weighted mean by {off}");
+        if name == "static" {
+            assert!(worst < 1e-12, "top face off the closed form by {worst}");
+            assert!((u[hub][2] - 0.01).abs() < 1e-12);
+        } else {
+            assert!(u[hub][2] > 1e-3, "{name}: the hub did not move");
+        }
+    }
+}
+
+/// Requirement (distributing coupling with moments, CalculiX cross-check): a reference node
+/// off the face's centre (0.2, 0.7, 1.5) loaded by F = (0.3, 0, 1) and M = (0.05, 0, 0.02)
+/// (ν = 0.3, linear): the bottom reactions match ccx 2.20's on the same deck (`*COUPLING`,
+/// `*DISTRIBUTING`, data line `1, 6`) within 1e-6 of the largest, and balance the load's
+/// force and its moment about the reference node within 1e-12.
+#[test]
+fn distributing_coupling_carries_moments_as_calculix_does() {
+    // ccx 2.20 (`*NODE PRINT, NSET=BOTTOM` RF3, nodes 1..9).
+    const CCX_RF3: [f64; 9] = [
+        -2.799451e-01,
+        4.129705e-02,
+        2.297652e-01,
+        -4.636882e-01,
+        -2.252061e-01,
+        2.066600e-01,
+        -2.849560e-01,
+        -2.589123e-01,
+        3.498547e-02,
+    ];
+    let step =
+        "*STEP\n*STATIC\n*CLOAD\n10000, 3, 1.\n10000, 1, 0.3\n10000, 4, 0.05\n10000, 6, 0.02\n\
+         *OUTPUT, FIELD\n*NODE OUTPUT\nU, RF\n*END STEP\n";
+    let constraint = format!("{DISTRIBUTING}1, 6\n");
+    let (x, _, rf) = end_state(
+        "moments",
+        &hub_block(0.3, [0.2, 0.7, 1.5], &constraint, step),
+    );
+    let hub = [0.2, 0.7, 1.5];
+    let mut force = [0.0; 3];
+    let mut moment = [0.0; 3];
+    let mut worst = 0.0f64;
+    for (i, (p, r)) in x.iter().zip(&rf).enumerate() {
+        if p[2] != 0.0 {
+            continue;
+        }
+        worst = worst.max((r[2] - CCX_RF3[i]).abs());
+        let d = [p[0] - hub[0], p[1] - hub[1], p[2] - hub[2]];
+        for k in 0..3 {
+            force[k] += r[k];
+        }
+        moment[0] += d[1] * r[2] - d[2] * r[1];
+        moment[1] += d[2] * r[0] - d[0] * r[2];
+        moment[2] += d[0] * r[1] - d[1] * r[0];
+    }
+    eprintln!("RF3 against ccx: {worst:.2e}; ΣRF {force:?}, ΣM about the hub {moment:?}");
+    assert!(worst < 1e-6 * 0.4636882, "RF3 off ccx by {worst}");
+    let balance = [
+        force[0] + 0.3,
+        force[1],
+        force[2] + 1.0,
+        moment[0] + 0.05,
+        moment[1],
+        moment[2] + 0.02,
+    ];
+    assert!(balance.iter().all(|b| b.abs() < 1e-12), "{balance:?}");
+}
+
+/// Requirement (`WEIGHTING METHOD`): with LINEAR weights the reference node at the face's
+/// centre moves by the mean of the top nodes' displacements weighted by area × (1 − r/r₀),
+/// r₀ the distance of the farthest (corner) node, computed here by hand (corners weigh 0);
+/// its rotations released (data line `1, 3`), so the force spreads by weight alone and the
+/// corners carry none of it.
+#[test]
+fn linear_weighting_spreads_by_distance() {
+    let step =
+        "*STEP\n*STATIC\n*CLOAD\n10000, 3, 1.\n*OUTPUT, FIELD\n*NODE OUTPUT\nU, RF\n*END STEP\n";
+    let constraint = "*DISTRIBUTING, WEIGHTING METHOD=LINEAR\n1, 3\n";
+    let (x, u, _) = end_state(
+        "linear",
+        &hub_block(0.3, [0.5, 0.5, 1.0001], constraint, step),
+    );
+    let hub = x.iter().position(|p| p[2] > 1.00005).expect("hub");
+    let r0 = (0.5f64 * 0.5 * 2.0 + 1e-4 * 1e-4).sqrt();
+    let (mut sum, mut weights) = ([0.0; 3], 0.0);
+    for (p, un) in x.iter().zip(&u) {
+        if (p[2] - 1.0).abs() > 1e-12 {
+            continue;
+        }
+        let edges = [p[0], p[1]]
+            .iter()
+            .filter(|c| (*c - 0.5).abs() > 0.25)
+            .count();
+        let area = [0.25, 0.125, 0.0625][edges];
+        let r = ((p[0] - 0.5).powi(2) + (p[1] - 0.5).powi(2) + 1e-8).sqrt();
+        let w = area * (1.0 - r / r0);
+        weights += w;
+        for k in 0..3 {
+            sum[k] += w * un[k];
+        }
+    }
+    let off = (0..3)
+        .map(|k| (u[hub][k] - sum[k] / weights).abs())
+        .fold(0.0f64, f64::max);
+    eprintln!("hub U {:?}, hand-weighted mean off by {off:.2e}", u[hub]);
+    assert!(off < 1e-12, "hub off the LINEAR-weighted mean by {off}");
+    assert!(
+        u[hub][2] > 0.01,
+        "the centre-weighted load should pull the middle more"
+    );
+}
+
+/// Requirement (partial-dof `*KINEMATIC`): the top face coupled to the reference node in U3
+/// only (data line `3, 3`, rotations held) follows its U3 = 0.01 while the lateral dofs stay
+/// free: with ν = 0.3 the block is in uniaxial stress, RF3 at the reference node = E A δ / L =
+/// 1 within 1e-9 and the top corners contract by ν ε within 1e-12, while coupling dofs 1-3
+/// holds the contraction and needs a larger force. Without the held rotations the coupling
+/// is refused ("not supported yet").
+#[test]
+fn partial_kinematic_coupling_leaves_the_other_dofs_free() {
+    let step = |hold: &str| {
+        format!(
+            "*STEP\n*STATIC\n*BOUNDARY\nHUB, 3, 3, 0.01\n{hold}\
+             *OUTPUT, FIELD\n*NODE OUTPUT\nU, RF\n*END STEP\n"
+        )
+    };
+    let kinematic = |dofs: &str| format!("*KINEMATIC\n{dofs}\n");
+    let deck = hub_block(
+        0.3,
+        [0.5, 0.5, 1.5],
+        &kinematic("3, 3"),
+        &step("HUB, 4, 6\n"),
+    );
+    let (x, u, rf) = end_state("partial", &deck);
+    let hub = x.iter().position(|p| p[2] == 1.5).expect("hub");
+    let mut worst = 0.0f64;
+    for (p, un) in x.iter().zip(&u) {
+        if (p[2] - 1.0).abs() > 1e-12 {
+            continue;
+        }
+        // Node 1 is held at x = y = 0: u = −ν ε x.
+        for k in 0..2 {
+            worst = worst.max((un[k] + 0.3 * 0.01 * p[k]).abs());
+        }
+        worst = worst.max((un[2] - 0.01).abs());
+    }
+    eprintln!(
+        "partial: RF3 {:.12}, top face off uniaxial by {worst:.2e}",
+        rf[hub][2]
+    );
+    assert!((rf[hub][2] - 1.0).abs() < 1e-9, "RF3 = {}", rf[hub][2]);
+    assert!(worst < 1e-12, "top face off the uniaxial field by {worst}");
+
+    let full = hub_block(
+        0.3,
+        [0.5, 0.5, 1.5],
+        &kinematic("1, 3"),
+        &step("HUB, 1, 2\nHUB, 4, 6\n"),
+    );
+    let (_, _, rf_full) = end_state("full", &full);
+    eprintln!("dofs 1-3 coupled: RF3 {:.6}", rf_full[hub][2]);
+    assert!(rf_full[hub][2] > 1.0 + 1e-3);
+
+    let free = hub_block(0.3, [0.5, 0.5, 1.5], &kinematic("3, 3"), &step(""));
+    let (_dir, result) = run_text("free", &free);
+    let codes = crate::common::failed(result);
+    assert!(
+        codes.iter().any(|c| c.contains("rotations are free")),
+        "{codes:?}"
     );
 }

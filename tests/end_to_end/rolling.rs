@@ -30,27 +30,9 @@ fn ring(inner: f64, layers: usize, around: usize) -> String {
         }
     }
     s += "*ELEMENT, TYPE=C3D8, ELSET=EALL\n";
-    let mut outer = Vec::new();
-    let mut e = 1;
-    for j in 0..around {
-        for i in 0..layers {
-            s += &format!(
-                "{e}, {}, {}, {}, {}, {}, {}, {}, {}\n",
-                id(i, j, 0),
-                id(i + 1, j, 0),
-                id(i + 1, j + 1, 0),
-                id(i, j + 1, 0),
-                id(i, j, 1),
-                id(i + 1, j, 1),
-                id(i + 1, j + 1, 1),
-                id(i, j + 1, 1)
-            );
-            if i + 1 == layers {
-                outer.push(e);
-            }
-            e += 1;
-        }
-    }
+    s += &common::hex_elements([layers, around, 1], 1, id);
+    // Elements are numbered i fastest: the outer layer's are every layers-th.
+    let outer: Vec<usize> = (1..=around).map(|j| j * layers).collect();
     s += "*NSET, NSET=INNER\n";
     for k in 0..2 {
         for j in 0..around {

@@ -208,23 +208,7 @@ fn cook_deck(element_type: &str, n: usize) -> String {
         }
     }
     s += &format!("*ELEMENT, TYPE={element_type}, ELSET=ALL\n");
-    let mut e = 1;
-    for j in 0..n {
-        for i in 0..n {
-            s += &format!(
-                "{e}, {}, {}, {}, {}, {}, {}, {}, {}\n",
-                id(i, j, 0),
-                id(i + 1, j, 0),
-                id(i + 1, j + 1, 0),
-                id(i, j + 1, 0),
-                id(i, j, 1),
-                id(i + 1, j, 1),
-                id(i + 1, j + 1, 1),
-                id(i, j + 1, 1)
-            );
-            e += 1;
-        }
-    }
+    s += &crate::common::hex_elements([n, n, 1], 1, id);
     s += "*NSET, NSET=CLAMPED\n";
     for k in 0..2 {
         for j in 0..=n {

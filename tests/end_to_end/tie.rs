@@ -2,7 +2,7 @@
 //! tread-to-carcass and mesh-refinement case. Decks are written here, run through the
 //! library and read back from the ODB.
 
-use crate::common::{failed, ok, run_text};
+use crate::common::{ok, run_text};
 use tread::output::{ElementVariable, NodalVariable, Odb};
 
 /// A block [0, 1]² × [z0, z0 + h] of n × n × 1 elements `element` (C3D8 or C3D8H), node
@@ -25,22 +25,7 @@ fn slab(name: &str, n: usize, z0: f64, h: f64, first: usize, element: &str) -> S
         }
     }
     s += &format!("*ELEMENT, TYPE={element}, ELSET={name}\n");
-    for j in 0..n {
-        for i in 0..n {
-            s += &format!(
-                "{}, {}, {}, {}, {}, {}, {}, {}, {}\n",
-                first + 1 + i + n * j,
-                id(i, j, 0),
-                id(i + 1, j, 0),
-                id(i + 1, j + 1, 0),
-                id(i, j + 1, 0),
-                id(i, j, 1),
-                id(i + 1, j, 1),
-                id(i + 1, j + 1, 1),
-                id(i, j + 1, 1)
-            );
-        }
-    }
+    s += &crate::common::hex_elements([n, n, 1], first + 1, id);
     for (suffix, k) in [("B", 0), ("T", 1)] {
         s += &format!("*NSET, NSET={name}{suffix}\n");
         for j in 0..=n {
@@ -123,11 +108,53 @@ fn tied_meshes_of_different_density_pass_the_patch_test() {
     assert!(u_dev < 1e-12, "displacement deviates by {u_dev}");
 }
 
-/// Requirement (tie in implicit dynamics, and its refusal in explicit): two 2 × 2 slabs tied
-/// on matching faces (their own nodes at z = 1) move like one 2 × 2 × 2 block with shared
-/// nodes under a step pull in `*DYNAMIC`: every node within 1e-10 of the merged mesh's
-/// displacement (the slave nodes' mass travels to their masters). `*DYNAMIC EXPLICIT`
-/// refuses the tie with "not supported yet".
+/// A nodal vector field by reference position: (X, value) per node.
+type NodeField = Vec<([f64; 3], [f64; 3])>;
+
+/// The displacement field at the end of the deck's first step, by reference position.
+fn end_field(name: &str, deck: &str) -> NodeField {
+    let (_dir, result) = run_text(name, deck);
+    odb_end_field(&Odb::open(&ok(result).odb).unwrap())
+}
+
+/// The displacement field at the end of the first step of `odb`, by reference position.
+fn odb_end_field(odb: &Odb) -> NodeField {
+    let s = &odb.step_names().unwrap()[0];
+    let last = odb.frames(s).unwrap().len() - 1;
+    let u = odb.nodal_field(s, NodalVariable::U, last).unwrap();
+    odb.model()
+        .unwrap()
+        .coordinates
+        .into_iter()
+        .zip(u)
+        .collect()
+}
+
+/// The largest difference between two fields at the nodes of `a` (matched by position) and
+/// the largest displacement of `b`.
+fn field_difference(a: &NodeField, b: &NodeField) -> (f64, f64) {
+    let mut worst = 0.0f64;
+    let mut largest = 0.0f64;
+    for (x, u) in a {
+        let (_, ub) = b
+            .iter()
+            .find(|(xb, _)| (0..3).all(|i| (xb[i] - x[i]).abs() < 1e-12))
+            .expect("same node positions");
+        for i in 0..3 {
+            worst = worst.max((u[i] - ub[i]).abs());
+            largest = largest.max(ub[i].abs());
+        }
+    }
+    (worst, largest)
+}
+
+/// Requirement (tie in implicit and explicit dynamics): two 2 × 2 slabs tied on matching
+/// faces (their own nodes at z = 1) move like one 2 × 2 × 2 block with shared nodes under a
+/// step pull, every node within 1e-10 of the merged mesh's displacement: in `*DYNAMIC` (the
+/// slave nodes' mass travels to their masters) and in `*DYNAMIC EXPLICIT`, where the wave the
+/// pull sends down the bar passes the tie as in the one-block bar (the U3 history of a node
+/// on the tie, and the end field). Explicit eliminates the slaves: their lumped mass and
+/// forces move to the masters, their motion is interpolated from them.
 #[test]
 fn matching_tie_moves_like_a_merged_mesh_in_dynamics() {
     let step = "*STEP\n*DYNAMIC, ALPHA=0., DIRECT\n0.05, 0.5\n*BOUNDARY\nTOPN, 3, 3, 0.05\n\
@@ -143,34 +170,8 @@ fn matching_tie_moves_like_a_merged_mesh_in_dynamics() {
          *NSET, NSET=TOPN\nTOP\n*NSET, NSET=BOTTOMN\nBOTTOM\n{support}{step}",
         crate::rigid_body::block(2, 2, 1.0, 2.0, "C3D8")
     );
-    let end_field = |name: &str, deck: &str| -> Vec<([f64; 3], [f64; 3])> {
-        let (_dir, result) = run_text(name, deck);
-        let summary = ok(result);
-        let odb = Odb::open(&summary.odb).unwrap();
-        let s = &odb.step_names().unwrap()[0];
-        let last = odb.frames(s).unwrap().len() - 1;
-        let u = odb.nodal_field(s, NodalVariable::U, last).unwrap();
-        odb.model()
-            .unwrap()
-            .coordinates
-            .into_iter()
-            .zip(u)
-            .collect()
-    };
-    let tied_u = end_field("tied", &tied);
-    let merged_u = end_field("merged", &merged);
-    let mut worst = 0.0f64;
-    let mut largest = 0.0f64;
-    for (x, u) in &tied_u {
-        let (_, um) = merged_u
-            .iter()
-            .find(|(xm, _)| (0..3).all(|i| (xm[i] - x[i]).abs() < 1e-12))
-            .expect("same node positions");
-        for i in 0..3 {
-            worst = worst.max((u[i] - um[i]).abs());
-            largest = largest.max(um[i].abs());
-        }
-    }
+    let (worst, largest) =
+        field_difference(&end_field("tied", &tied), &end_field("merged", &merged));
     eprintln!("tied vs merged, *DYNAMIC: largest difference {worst:.2e} (largest U {largest:.3e})");
     assert!(largest > 1e-3, "the block did not move");
     assert!(
@@ -178,16 +179,45 @@ fn matching_tie_moves_like_a_merged_mesh_in_dynamics() {
         "tied mesh differs from the merged one by {worst}"
     );
 
-    let explicit = tied.replace(
-        "*DYNAMIC, ALPHA=0., DIRECT\n0.05, 0.5",
-        "*DYNAMIC, EXPLICIT\n, 0.01",
+    // Explicit: the pull ramps up over the first 0.05 (the bar's dilatational transit time
+    // is 2 / 11.6 = 0.17), then the wave runs back and forth; a history of the interface
+    // node at the centre (z = 1: node 14 of the merged block, 5 of LOWER's top).
+    let explicit = |deck: &str, centre: u32| {
+        deck.replace(
+            "*DYNAMIC, ALPHA=0., DIRECT\n0.05, 0.5\n*BOUNDARY\nTOPN, 3, 3, 0.05\n",
+            "*DYNAMIC, EXPLICIT\n, 0.4\n*BOUNDARY, AMPLITUDE=PULL\nTOPN, 3, 3, 0.05\n\
+             *OUTPUT, HISTORY, TIME INTERVAL=0.01\n*NODE OUTPUT, NSET=CENTRE\nU3\n",
+        )
+        .replace(
+            support,
+            &format!("{support}*AMPLITUDE, NAME=PULL\n0., 0., 0.05, 1., 1., 1.\n*NSET, NSET=CENTRE\n{centre}\n"),
+        )
+    };
+    let history = |name: &str, deck: &str| -> (NodeField, Vec<f64>) {
+        let (_dir, result) = run_text(name, deck);
+        let summary = ok(result);
+        let odb = Odb::open(&summary.odb).unwrap();
+        let u3 = odb.history("U3@CENTRE").unwrap().value;
+        (odb_end_field(&odb), u3)
+    };
+    let (tied_end, tied_u3) = history("tied_explicit", &explicit(&tied, 14));
+    let (merged_end, merged_u3) = history("merged_explicit", &explicit(&merged, 14));
+    let (worst, largest) = field_difference(&tied_end, &merged_end);
+    assert_eq!(tied_u3.len(), merged_u3.len());
+    let history_worst = tied_u3
+        .iter()
+        .zip(&merged_u3)
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0f64, f64::max);
+    let peak = merged_u3.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    eprintln!(
+        "tied vs merged, *DYNAMIC EXPLICIT: end field {worst:.2e} (largest U {largest:.3e}); interface U3 history {history_worst:.2e} over {} samples (peak {peak:.3e})",
+        merged_u3.len()
     );
-    let (_dir, result) = run_text("explicit", &explicit);
-    let codes = failed(result);
+    assert!(peak > 1e-3, "the wave did not reach the tie");
+    assert!(worst < 1e-10, "explicit tied mesh differs by {worst}");
     assert!(
-        codes
-            .iter()
-            .any(|c| c.contains("not supported yet: *TIE in *DYNAMIC EXPLICIT")),
-        "{codes:?}"
+        history_worst < 1e-10,
+        "interface history differs by {history_worst}"
     );
 }
