@@ -12,8 +12,12 @@ down at constant speed; *DYNAMIC, EXPLICIT; *NODE PRINT only at the end) runs wi
                     forces alone
   ratio             ccx / tread per element and increment
 
+With --hysteresis, tread also runs each deck with the paper's *HYSTERESIS (S = 1.6,
+A = 5/sqrt(3)^4, m = 4, C = -1, E = 0.01) on the same neo-Hookean network (ccx has no
+hysteresis model) and reports its force-loop cost as a multiple of the neo-Hookean one.
+
 Standard library only. Usage: explicit_block.py [--sizes 20 30] [--types C3D8R C3D8]
-[--tread target/release/tread] [--ccx ccx] [--markdown FILE]
+[--tread target/release/tread] [--ccx ccx] [--hysteresis] [--no-ccx] [--markdown FILE]
 """
 import argparse
 import os
@@ -40,6 +44,21 @@ def wall(cmd, cwd, env):
     if p.returncode != 0:
         raise SystemExit(f"{' '.join(cmd)} failed in {cwd}:\n{p.stdout[-3000:]}")
     return elapsed, p.stdout
+
+
+HYSTERESIS = "*HYSTERESIS\n1.6, 0.5555555555555556, 4., -1., 0.01\n"
+
+
+def with_hysteresis(deck, out):
+    """The deck with *HYSTERESIS after the *HYPERELASTIC data line."""
+    lines = open(deck).read().splitlines(keepends=True)
+    for i, line in enumerate(lines):
+        if line.upper().startswith("*HYPERELASTIC"):
+            lines.insert(i + 2, HYSTERESIS)
+            break
+    else:
+        raise SystemExit(f"no *HYPERELASTIC in {deck}")
+    open(out, "w").write("".join(lines))
 
 
 def run_ccx(ccx, deck, step_time, env):
@@ -76,6 +95,10 @@ def main():
                    help="top-face speed, mm/s (strain/step time x 100 mm)")
     p.add_argument("--ccx-increments", type=int, default=120,
                    help="aim at about this many ccx increments (step time from ccx's increment)")
+    p.add_argument("--hysteresis", action="store_true",
+                   help="also run tread with *HYSTERESIS on the same deck")
+    p.add_argument("--no-ccx", action="store_true",
+                   help="tread only (ccx columns empty)")
     p.add_argument("--markdown")
     a = p.parse_args()
     env = dict(os.environ, OMP_NUM_THREADS="1", RAYON_NUM_THREADS="1")
@@ -86,13 +109,17 @@ def main():
                 # ccx's set-up: the same deck with a step shorter than one increment.
                 probe_time = 1e-9
                 gen(n, eltype, probe_time, a.speed * probe_time / 100.0, os.path.join(tmp, "probe.inp"))
-                setup, _, _ = run_ccx(a.ccx, os.path.join(tmp, "probe.inp"), probe_time, env)
+                nan = float("nan")
+                setup = nan
+                if not a.no_ccx:
+                    setup, _, _ = run_ccx(a.ccx, os.path.join(tmp, "probe.inp"), probe_time, env)
                 # ccx's stable increment is 6.3e-6 s at n = 20 (5 mm elements), ∝ 1/n.
                 step_time = a.ccx_increments * 6.3e-6 * (20.0 / n)
                 strain = a.speed * step_time / 100.0
                 deck = os.path.join(tmp, f"b{n}{eltype.lower()}.inp")
                 gen(n, eltype, step_time, strain, deck)
-                ccx_wall, ccx_inc, ccx_dt = run_ccx(a.ccx, deck, step_time, env)
+                ccx_wall, ccx_inc, ccx_dt = (nan, 0, nan) if a.no_ccx else \
+                    run_ccx(a.ccx, deck, step_time, env)
                 t = run_tread(a.tread, deck, env)
                 elements = n ** 3
                 ccx_ns = 1e9 * (ccx_wall - setup) / (elements * max(ccx_inc, 1))
@@ -102,6 +129,14 @@ def main():
                            tread_inc=t["increments"], tread_dt=t["dt"], tread_setup=tread_setup,
                            tread_ns=t["loop_ns"], tread_force_ns=t["force_ns"],
                            ccx_wall=ccx_wall, tread_wall=t["wall"])
+                if a.hysteresis:
+                    hdir = os.path.join(tmp, "hysteresis")
+                    os.makedirs(hdir)
+                    hdeck = os.path.join(hdir, os.path.basename(deck))
+                    with_hysteresis(deck, hdeck)
+                    h = run_tread(a.tread, hdeck, env)
+                    row.update(hyst_ns=h["loop_ns"], hyst_force_ns=h["force_ns"],
+                               hyst_ratio=h["force_ns"] / t["force_ns"])
                 rows.append(row)
                 print(row, flush=True)
     lines = ["| element | n | elements | ccx inc (Δt) | tread inc (Δt₁) | ccx set-up s | tread set-up s "
@@ -112,6 +147,12 @@ def main():
                      f"| {r['tread_inc']} ({r['tread_dt']:.3g}) | {r['ccx_setup']:.2f} | {r['tread_setup']:.2f} "
                      f"| {r['ccx_ns']:.0f} | {r['tread_ns']:.0f} | {r['tread_force_ns']:.0f} "
                      f"| {r['ccx_ns'] / r['tread_ns']:.1f} |")
+    if a.hysteresis:
+        lines += ["", "| element | n | neo-Hooke forces ns/(el·inc) | *HYSTERESIS forces ns/(el·inc) "
+                  "| *HYSTERESIS whole loop ns/(el·inc) | ratio |", "|---|---|---|---|---|---|"]
+        for r in rows:
+            lines.append(f"| {r['type']} | {r['n']} | {r['tread_force_ns']:.0f} | {r['hyst_force_ns']:.0f} "
+                         f"| {r['hyst_ns']:.0f} | {r['hyst_ratio']:.1f} |")
     table = "\n".join(lines)
     print(table)
     if a.markdown:

@@ -16,10 +16,23 @@ pub fn inverse_cube_root(j: f64) -> f64 {
     if !(j > 0.0 && j.is_finite()) {
         return j.powf(-1.0 / 3.0);
     }
-    // Bits of x^{-1/3}: exponent and mantissa scale by −1/3 around the bias.
+    inverse_cube_root_refine(j, inverse_cube_root_guess(j))
+}
+
+/// The first guess of [`inverse_cube_root`] (J > 0 finite): the bits of J^{-1/3}, exponent
+/// and mantissa scaled by −1/3 around the bias (within 10 %). Split from the Newton steps so
+/// that batched loops run the integer part in one pass and the floating-point part in SIMD
+/// lanes.
+#[inline(always)]
+pub fn inverse_cube_root_guess(j: f64) -> f64 {
     const BIAS: u64 = 0x3FF0_0000_0000_0000;
     let bits = j.to_bits() as i64 - BIAS as i64;
-    let mut y = f64::from_bits((BIAS as i64 - bits / 3) as u64);
+    f64::from_bits((BIAS as i64 - bits / 3) as u64)
+}
+
+/// The five Newton steps y ← y (4 − J y³)/3 of [`inverse_cube_root`] from the guess `y`.
+#[inline(always)]
+pub fn inverse_cube_root_refine(j: f64, mut y: f64) -> f64 {
     for _ in 0..5 {
         y *= (4.0 - j * y * y * y) * (1.0 / 3.0);
     }

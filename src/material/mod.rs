@@ -197,6 +197,20 @@ pub trait Material: Send + Sync + std::fmt::Debug {
         None
     }
 
+    /// [`Material::isochoric_kirchhoff_stress`] for the first `batch.len` points of a batch
+    /// (one call per block of elements in the explicit force kernel). The default goes point
+    /// by point; laws with a cheap spatial form override it with a loop over the lanes.
+    /// False when the law has no shortcut (the batch is then left unspecified).
+    fn isochoric_kirchhoff_batch(&self, batch: &mut batch::KirchhoffBatch) -> bool {
+        batch::kirchhoff_point_by_point(self, batch)
+    }
+
+    /// U'(J) and U(J) of [`Material::volumetric_potential`] at each `jacobian[p]`; false for
+    /// laws without a volumetric split.
+    fn volumetric_batch(&self, jacobian: &[f64], du_dj: &mut [f64], energy: &mut [f64]) -> bool {
+        batch::volumetric_point_by_point(self, jacobian, du_dj, energy)
+    }
+
     /// Lamé constants (λ, μ) of a law that is linear in the Green strain (`*ELASTIC`). Under
     /// small kinematics such a law is Hooke's law in the small strain whatever the size of
     /// the displacement gradient, and elements evaluate it directly.
@@ -205,6 +219,7 @@ pub trait Material: Send + Sync + std::fmt::Debug {
     }
 }
 
+pub mod batch;
 pub mod check;
 pub mod fit;
 pub mod homogeneous;

@@ -192,6 +192,24 @@ impl Material for MaterialOf {
     fn lame_constants(&self) -> Option<(f64, f64)> {
         Material::lame_constants(&*self.0)
     }
+    // The force-only shortcuts of explicit dynamics: without them the force loop would go
+    // through the full reference-configuration update at every point.
+    fn isochoric_kirchhoff_stress(
+        &self,
+        f: &nalgebra::Matrix3<f64>,
+        j: f64,
+    ) -> Option<(nalgebra::Matrix3<f64>, f64)> {
+        Material::isochoric_kirchhoff_stress(&*self.0, f, j)
+    }
+    fn isochoric_kirchhoff_batch(
+        &self,
+        batch: &mut crate::material::batch::KirchhoffBatch,
+    ) -> bool {
+        Material::isochoric_kirchhoff_batch(&*self.0, batch)
+    }
+    fn volumetric_batch(&self, jacobian: &[f64], du_dj: &mut [f64], energy: &mut [f64]) -> bool {
+        Material::volumetric_batch(&*self.0, jacobian, du_dj, energy)
+    }
 }
 
 /// The hyperelastic law of a `*HYPERELASTIC` form.

@@ -876,25 +876,38 @@ impl VtkTimeline {
             }
             array.resize(shape).at(p, "resize", &object)?;
             if let Some((_, means)) = element_means.iter().find(|(v, _)| v == variable) {
-                for vtk_component in 0..n_comp {
-                    let abaqus_component = if n_comp == 6 {
-                        VTK_FROM_ABAQUS_TENSOR[vtk_component]
-                    } else {
-                        vtk_component
-                    };
-                    let column: Vec<f64> = cell_elements
-                        .iter()
-                        .map(|&e| means[e as usize * n_comp + abaqus_component])
-                        .collect();
-                    let mut selection = vec![SliceOrIndex::from(k * nc..(k + 1) * nc)];
-                    if n_comp > 1 {
-                        selection.push(SliceOrIndex::from(vtk_component));
+                // The cells' rows with the components in VTK order, written in one hyperslab.
+                let mut rows = Vec::with_capacity(nc * n_comp);
+                for &e in cell_elements {
+                    for vtk_component in 0..n_comp {
+                        let abaqus_component = if n_comp == 6 {
+                            VTK_FROM_ABAQUS_TENSOR[vtk_component]
+                        } else {
+                            vtk_component
+                        };
+                        rows.push(means[e as usize * n_comp + abaqus_component]);
                     }
-                    if nc > 0 {
-                        array
-                            .write_slice(&column[..], slab(selection))
-                            .at(p, "write", &object)?;
-                    }
+                }
+                if nc > 0 && n_comp > 1 {
+                    let rows = ndarray::ArrayView2::from_shape((nc, n_comp), &rows[..])
+                        .map_err(hdf5::Error::from)
+                        .at(p, "write", &object)?;
+                    array
+                        .write_slice(
+                            rows,
+                            slab(vec![
+                                SliceOrIndex::from(k * nc..(k + 1) * nc),
+                                SliceOrIndex::from(..),
+                            ]),
+                        )
+                        .at(p, "write", &object)?;
+                } else if nc > 0 {
+                    array
+                        .write_slice(
+                            &rows[..],
+                            slab(vec![SliceOrIndex::from(k * nc..(k + 1) * nc)]),
+                        )
+                        .at(p, "write", &object)?;
                 }
             }
             append_scalar(offsets, k, (k * nc) as i64).at(p, "append", &object)?;
@@ -1072,55 +1085,40 @@ impl OpenStep {
         }
         let datasets = &self.element[&field.variable];
         let object = self.object(name);
-        // One block of element rows at a time (the rows of one chunk), then every
-        // (point, component) column of it: all writes of a block hit one cached chunk.
-        let block = datasets
-            .at_points
-            .chunk()
-            .and_then(|c| c.get(1).copied())
-            .unwrap_or(n_elem)
-            .max(1);
-        let mut column = Vec::with_capacity(block);
-        let mut start = 0;
-        while start < n_elem {
-            let end = (start + block).min(n_elem);
-            for ip in 0..n_ip {
-                for c in 0..n_comp {
-                    column.clear();
-                    column.extend((start..end).map(|e| field.values[(e * n_ip + ip) * n_comp + c]));
-                    datasets
-                        .at_points
-                        .write_slice(
-                            &column[..],
-                            slab(vec![
-                                SliceOrIndex::from(f),
-                                SliceOrIndex::from(start..end),
-                                SliceOrIndex::from(ip),
-                                SliceOrIndex::from(c),
-                            ]),
-                        )
-                        .at(p, "write", &object)?;
-                }
-            }
-            start = end;
-        }
-        let mean_object = self.object(&format!("{name}.mean"));
-        for c in 0..n_comp {
-            column.clear();
-            column.extend((0..n_elem).map(|e| means[e * n_comp + c]));
-            if n_elem > 0 {
-                datasets
-                    .element_mean
-                    .write_slice(
-                        &column[..],
-                        slab(vec![
-                            SliceOrIndex::from(f),
-                            SliceOrIndex::from(..),
-                            SliceOrIndex::from(c),
-                        ]),
-                    )
-                    .at(p, "write", &mean_object)?;
-            }
+        // The frame's values are already in the dataset's (element, point, component) order:
+        // one hyperslab for the whole frame, and one for the element means (a selection per
+        // column cost more than the values, HDF5's selection iteration dominated the frame).
+        if n_elem > 0 {
+            let values = ndarray::ArrayView3::from_shape((n_elem, n_ip, n_comp), field.values)
+                .map_err(hdf5::Error::from)
+                .at(p, "write", &object)?;
+            datasets
+                .at_points
+                .write_slice(
+                    values,
+                    slab(vec![
+                        SliceOrIndex::from(f),
+                        SliceOrIndex::from(..),
+                        SliceOrIndex::from(..),
+                        SliceOrIndex::from(..),
+                    ]),
+                )
+                .at(p, "write", &object)?;
+            let mean_object = self.object(&format!("{name}.mean"));
+            let means = ndarray::ArrayView2::from_shape((n_elem, n_comp), means)
+                .map_err(hdf5::Error::from)
+                .at(p, "write", &mean_object)?;
+            datasets
+                .element_mean
+                .write_slice(
+                    means,
+                    slab(vec![
+                        SliceOrIndex::from(f),
+                        SliceOrIndex::from(..),
+                        SliceOrIndex::from(..),
+                    ]),
+                )
+                .at(p, "write", &mean_object)?;
         }
         Ok(())
     }

@@ -24,6 +24,7 @@
 //! external forces and reactions, by the trapezoid rule on (f_ext + r) · Δu; ETOTAL = ALLKE +
 //! ALLIE + ALLVD − ALLWK, which stays constant up to the integration error.
 
+pub mod blocks;
 pub mod damping;
 pub mod forces;
 pub mod mass_scaling;
@@ -852,7 +853,14 @@ pub fn run_step(
             }
             if due.any() {
                 if due.points {
-                    match forces.point_results(system, &u_previous, &u, dt_previous, total) {
+                    match forces.point_results(
+                        system,
+                        &u_previous,
+                        &u,
+                        dt_previous,
+                        total,
+                        recorder.needs_log_strain(),
+                    ) {
                         Ok(points) => state.points = points,
                         Err(f) => {
                             return Err(fail(

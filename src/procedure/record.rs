@@ -628,6 +628,18 @@ impl Recorder {
         self.plan = plan;
     }
 
+    /// True when the step's output needs the logarithmic strain at the points: LE in the
+    /// field output, or any element print (its strains). The explicit force loops skip the
+    /// eigen-decompositions of LE otherwise.
+    pub fn needs_log_strain(&self) -> bool {
+        self.plan.element.contains(&ElementVariable::LE)
+            || self
+                .plan
+                .prints
+                .iter()
+                .any(|p| matches!(p, PrintRequest::Element { .. }))
+    }
+
     /// What the step's requests write at this increment (without writing anything).
     pub fn due(&self, increment: u32, step_time: f64, last: bool) -> Due {
         let field = self.plan.frequency.due(increment, step_time, last);

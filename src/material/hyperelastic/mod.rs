@@ -86,6 +86,23 @@ pub trait Hyperelastic: Send + Sync + std::fmt::Debug {
         let _ = (b, j);
         None
     }
+    /// [`Self::isochoric_kirchhoff`] for the first `batch.len` points of a batch; the default
+    /// goes point by point, laws with a cheap form loop over the lanes. False without a
+    /// spatial form.
+    fn isochoric_kirchhoff_batch(
+        &self,
+        batch: &mut crate::material::batch::KirchhoffBatch,
+    ) -> bool {
+        for p in 0..batch.len {
+            let [b00, b11, b22, b01, b02, b12] = batch.left_cauchy_green(p);
+            let b = Matrix3::new(b00, b01, b02, b01, b11, b12, b02, b12, b22);
+            let Some((tau, w)) = self.isochoric_kirchhoff(&b, batch.jacobian[p]) else {
+                return false;
+            };
+            batch.set(p, &tau, w);
+        }
+        true
+    }
     /// [`Self::isochoric`] at C = diag(`c`), stress diagonal and normal tangent block only.
     /// The default goes through the full response; invariant-based laws override it with
     /// [`principal_from_invariants`], several times cheaper.
@@ -167,6 +184,25 @@ impl<H: Hyperelastic + ?Sized> Material for H {
         let (b01, b02, b12) = (dot(r0, r1), dot(r0, r2), dot(r1, r2));
         let b = Matrix3::new(b00, b01, b02, b01, b11, b12, b02, b12, b22);
         self.isochoric_kirchhoff(&b, j)
+    }
+
+    fn isochoric_kirchhoff_batch(
+        &self,
+        batch: &mut crate::material::batch::KirchhoffBatch,
+    ) -> bool {
+        self.has_volumetric_split() && Hyperelastic::isochoric_kirchhoff_batch(self, batch)
+    }
+
+    fn volumetric_batch(&self, jacobian: &[f64], du_dj: &mut [f64], energy: &mut [f64]) -> bool {
+        if !self.has_volumetric_split() {
+            return false;
+        }
+        for ((&j, du), u) in jacobian.iter().zip(du_dj).zip(energy) {
+            let v = self.volumetric(j);
+            *du = v.du_dj;
+            *u = v.energy;
+        }
+        true
     }
 }
 

@@ -12,6 +12,9 @@
 
 use nalgebra::{Matrix3, Vector3};
 
+use crate::material::batch::{KirchhoffBatch, BATCH_POINTS};
+use crate::material::kinematics;
+
 use super::{
     isochoric_from_invariants, principal_from_invariants, Hyperelastic, InvariantDerivatives,
     IsochoricResponse, PrincipalIsochoric, VolumetricPotential, VolumetricResponse,
@@ -143,6 +146,21 @@ impl Hyperelastic for ReducedPolynomial {
         Some((tau, w))
     }
 
+    /// [`Self::isochoric_kirchhoff`] over the lanes of a batch ([`Self::kirchhoff_lanes`]),
+    /// in AVX2 when the CPU has it.
+    fn isochoric_kirchhoff_batch(&self, batch: &mut KirchhoffBatch) -> bool {
+        #[cfg(target_arch = "x86_64")]
+        {
+            if std::arch::is_x86_feature_detected!("avx2")
+                && std::arch::is_x86_feature_detected!("fma")
+            {
+                // SAFETY: the features were just detected.
+                return unsafe { self.kirchhoff_lanes_avx2(batch) };
+            }
+        }
+        self.kirchhoff_lanes(batch)
+    }
+
     fn initial_shear_modulus(&self) -> f64 {
         2.0 * self.coefficients[0]
     }
@@ -156,10 +174,142 @@ impl Hyperelastic for ReducedPolynomial {
     }
 }
 
+impl ReducedPolynomial {
+    /// [`Hyperelastic::isochoric_kirchhoff`] over the lanes of a batch, the same formulas:
+    /// the first guess of J^{-1/3} (integer arithmetic) in one pass, then its Newton steps,
+    /// b = F Fᵀ, W(Ī1), W1 by Horner and τ_iso = 2 W1 J^{-2/3} dev b in a second pass without
+    /// branches, which the compiler evaluates in SIMD lanes.
+    #[inline(always)]
+    #[allow(
+        clippy::needless_range_loop,
+        reason = "lane loops over several arrays at once, written for the vectoriser"
+    )]
+    fn kirchhoff_lanes(&self, batch: &mut KirchhoffBatch) -> bool {
+        let order = self
+            .coefficients
+            .iter()
+            .rposition(|&c| c != 0.0)
+            .map_or(0, |k| k + 1);
+        let n = batch.len.min(BATCH_POINTS);
+        if batch.jacobian[..n]
+            .iter()
+            .any(|&j| !(j > 0.0 && j.is_finite()))
+        {
+            // Outside the cube root's range the point-by-point path gives the same answer.
+            for p in 0..n {
+                let [b00, b11, b22, b01, b02, b12] = batch.left_cauchy_green(p);
+                let b = Matrix3::new(b00, b01, b02, b01, b11, b12, b02, b12, b22);
+                let (tau, w) = self
+                    .isochoric_kirchhoff(&b, batch.jacobian[p])
+                    .unwrap_or_default();
+                batch.set(p, &tau, w);
+            }
+            return true;
+        }
+        let mut j_m13 = [0.0; BATCH_POINTS];
+        for p in 0..n {
+            j_m13[p] = kinematics::inverse_cube_root_guess(batch.jacobian[p]);
+        }
+        // Passes over the lanes: J^{-2/3} and Ī1 − 3; W and W1 by Horner (coefficients
+        // outside, lanes inside); τ_iso.
+        let (mut j_m23, mut i1, mut x) = (
+            [0.0; BATCH_POINTS],
+            [0.0; BATCH_POINTS],
+            [0.0; BATCH_POINTS],
+        );
+        for p in 0..n {
+            let y = kinematics::inverse_cube_root_refine(batch.jacobian[p], j_m13[p]);
+            j_m23[p] = y * y;
+            let b = batch.left_cauchy_green(p);
+            i1[p] = b[0] + b[1] + b[2];
+            x[p] = j_m23[p] * i1[p] - 3.0;
+        }
+        let (mut w, mut w1) = ([0.0; BATCH_POINTS], [0.0; BATCH_POINTS]);
+        for index in (0..order).rev() {
+            let c = self.coefficients[index];
+            let ic = (index as f64 + 1.0) * c;
+            for p in 0..n {
+                w1[p] = w1[p] * x[p] + ic;
+                w[p] = (w[p] + c) * x[p];
+            }
+        }
+        for p in 0..n {
+            let [b00, b11, b22, b01, b02, b12] = batch.left_cauchy_green(p);
+            let scale = 2.0 * w1[p] * j_m23[p];
+            let mean = scale * i1[p] / 3.0;
+            batch.stress[0][p] = b00 * scale - mean;
+            batch.stress[1][p] = b11 * scale - mean;
+            batch.stress[2][p] = b22 * scale - mean;
+            batch.stress[3][p] = b01 * scale;
+            batch.stress[4][p] = b02 * scale;
+            batch.stress[5][p] = b12 * scale;
+            batch.energy[p] = w[p];
+        }
+        true
+    }
+
+    /// [`Self::kirchhoff_lanes`] compiled for AVX2 and FMA.
+    ///
+    /// # Safety
+    /// The CPU must support AVX2 and FMA.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,fma")]
+    unsafe fn kirchhoff_lanes_avx2(&self, batch: &mut KirchhoffBatch) -> bool {
+        self.kirchhoff_lanes(batch)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::material::{Material, MaterialInput, MaterialResponse, TangentRequest};
+
+    /// Requirement: the batched stress (all lanes of a batch, one call) is the point-by-point
+    /// shortcut's, for neo-Hooke and Yeoh at general F, through the `Material` interface of
+    /// the boxed laws the registry builds.
+    #[test]
+    fn batched_kirchhoff_stress_is_the_pointwise_one() {
+        use crate::material::batch::{KirchhoffBatch, BATCH_POINTS};
+        let laws = [
+            ReducedPolynomial::neo_hooke(0.5, 0.02).unwrap(),
+            ReducedPolynomial::yeoh(0.5, -0.02, 0.003, &[0.02, 0.001, 0.0]).unwrap(),
+        ];
+        for law in laws {
+            let boxed: Box<dyn Hyperelastic> = Box::new(law);
+            let mut batch = KirchhoffBatch {
+                len: BATCH_POINTS - 3,
+                ..KirchhoffBatch::default()
+            };
+            for p in 0..BATCH_POINTS {
+                let t = p as f64;
+                let f = Matrix3::new(
+                    1.2 + 0.1 * t.sin(),
+                    0.1 * t.cos(),
+                    -0.05,
+                    0.03 * t,
+                    0.9,
+                    0.08,
+                    -0.02,
+                    0.04 * t.sin(),
+                    1.05 - 0.01 * t,
+                );
+                for k in 0..9 {
+                    batch.deformation[k][p] = f[(k / 3, k % 3)];
+                }
+                batch.jacobian[p] = f.determinant();
+            }
+            assert!(Material::isochoric_kirchhoff_batch(&*boxed, &mut batch));
+            for p in 0..batch.len {
+                let f = batch.deformation_at(p);
+                let (tau, w) =
+                    Material::isochoric_kirchhoff_stress(&*boxed, &f, batch.jacobian[p]).unwrap();
+                for (k, &(i, j)) in crate::material::kinematics::VOIGT.iter().enumerate() {
+                    assert!((batch.stress[k][p] - tau[(i, j)]).abs() < 1e-14 * tau.norm());
+                }
+                assert!((batch.energy[p] - w).abs() < 1e-15);
+            }
+        }
+    }
 
     /// Requirement: the spatial shortcut of the explicit force loop gives τ = F S Fᵀ and the
     /// energy of the full update (Yeoh, compressible, a general F).

@@ -40,6 +40,7 @@
     reason = "index loops mirror the tensor index notation of the formulas above"
 )]
 
+use super::blocks::{block_chunk, MeanBlock, ReducedBlock};
 use super::stable;
 use crate::analysis::system::System;
 use crate::element::reduced::ReducedHex;
@@ -81,16 +82,16 @@ pub struct ElementDynamics {
 #[derive(Clone, Debug)]
 pub struct ReducedElement {
     pub instance: u32,
-    material: u32,
-    nodes: [u32; 8],
+    pub(super) material: u32,
+    pub(super) nodes: [u32; 8],
     /// Rows b̄_x, b̄_y, b̄_z and the hourglass vectors g_1 … g_4, each over the 8 nodes, so
     /// that the displacement gradient and the hourglass amplitudes are one product
     /// [H | q]_ir = Σ_a u_ai shape_ra, and the nodal forces another,
     /// f_ai = Σ_r [V P | k q]_ir shape_ra (vectorised over the nodes).
-    shape: [[f64; 8]; 7],
-    volume: f64,
-    hourglass_stiffness: f64,
-    faces: [[f64; 3]; 3],
+    pub(super) shape: [[f64; 8]; 7],
+    pub(super) volume: f64,
+    pub(super) hourglass_stiffness: f64,
+    pub(super) faces: [[f64; 3]; 3],
     pub dynamics: ElementDynamics,
 }
 
@@ -98,13 +99,13 @@ pub struct ReducedElement {
 #[derive(Clone, Debug)]
 pub struct MeanElement {
     pub instance: u32,
-    material: u32,
-    nodes: [u32; 8],
-    volume: f64,
+    pub(super) material: u32,
+    pub(super) nodes: [u32; 8],
+    pub(super) volume: f64,
     /// ∇_X N_a at the 8 points, `[point][node]`.
-    gradients: [[[f64; 3]; 8]; 8],
-    point_volumes: [f64; 8],
-    faces: [[f64; 3]; 3],
+    pub(super) gradients: [[[f64; 3]; 8]; 8],
+    pub(super) point_volumes: [f64; 8],
+    pub(super) faces: [[f64; 3]; 3],
     pub dynamics: ElementDynamics,
 }
 
@@ -160,7 +161,7 @@ impl ForceSummary {
         self
     }
 
-    fn element(&mut self, instance: u32, increment: f64) {
+    pub(super) fn element(&mut self, instance: u32, increment: f64) {
         if increment < self.stable_increment {
             self.stable_increment = increment;
             self.critical_instance = instance;
@@ -191,11 +192,26 @@ pub struct Evaluation<'a> {
     pub energies: bool,
 }
 
+/// Which loop evaluates the C3D8R and C3D8 bricks of stateless laws.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ForcePath {
+    /// Every element through the element trait (`Element::compute`).
+    Generic,
+    /// The dedicated per-element loops ([`ReducedElement`], [`MeanElement`]): the reference
+    /// of the batched kernel.
+    Elementwise,
+    /// The batched kernel of [`super::blocks`] for the laws with a force-only stress, the
+    /// per-element loops for the others.
+    Blocked,
+}
+
 /// The element loop of one step.
 #[derive(Debug)]
 pub struct InternalForces {
     pub reduced: Vec<ReducedElement>,
     pub mean: Vec<MeanElement>,
+    pub reduced_blocks: Vec<ReducedBlock>,
+    pub mean_blocks: Vec<MeanBlock>,
     pub generic: Vec<GenericElement>,
     kinematics: Kinematics,
     /// One force vector per extra rayon thread.
@@ -221,7 +237,7 @@ fn mean_face_areas(ty: ElementType, x: &[[f64; 3]]) -> [[f64; 3]; 3] {
 
 /// Largest current face area squared, from the mean reference area vectors and cof F̄.
 #[inline(always)]
-fn largest_face_squared(cof: &Matrix3<f64>, faces: &[[f64; 3]; 3]) -> f64 {
+pub(super) fn largest_face_squared(cof: &Matrix3<f64>, faces: &[[f64; 3]; 3]) -> f64 {
     let mut largest = 0.0f64;
     for a in faces {
         let mut s = 0.0;
@@ -238,7 +254,7 @@ fn largest_face_squared(cof: &Matrix3<f64>, faces: &[[f64; 3]; 3]) -> f64 {
 /// ratio is `ratio` and current geometric length `length` (v/A_max); updates the dynamics and
 /// returns (q, stable increment, dissipation).
 #[inline(always)]
-fn rate_terms(
+pub(super) fn rate_terms(
     dynamics: &mut ElementDynamics,
     ratio: f64,
     length: f64,
@@ -506,6 +522,14 @@ impl MeanElement {
     }
 }
 
+/// `items` in `parts` contiguous ranges (empty ones at the end).
+fn split<T>(items: &mut [T], parts: usize) -> Vec<&mut [T]> {
+    let size = items.len().div_ceil(parts).max(1);
+    let mut chunks: Vec<&mut [T]> = items.chunks_mut(size).collect();
+    chunks.resize_with(parts, Default::default);
+    chunks
+}
+
 /// The fast paths over a range of elements, adding into `force`.
 #[inline(always)]
 fn element_chunk_generic(
@@ -580,14 +604,30 @@ fn element_chunk(
 }
 
 impl InternalForces {
-    /// The element loop for `system` under `kinematics`; `fast` allows the dedicated C3D8R
-    /// and C3D8 paths (false: every element through the element trait).
+    /// The element loop for `system` under `kinematics`; `fast` allows the batched and
+    /// dedicated C3D8R and C3D8 paths (false: every element through the element trait).
     pub fn new(
         system: &System<'_>,
         kinematics: Kinematics,
         convention: crate::element::registry::Convention,
         fast: bool,
     ) -> Result<InternalForces, ForceFailure> {
+        let path = if fast {
+            ForcePath::Blocked
+        } else {
+            ForcePath::Generic
+        };
+        InternalForces::with_path(system, kinematics, convention, path)
+    }
+
+    /// The element loop for `system` under `kinematics` on `path`.
+    pub fn with_path(
+        system: &System<'_>,
+        kinematics: Kinematics,
+        convention: crate::element::registry::Convention,
+        path: ForcePath,
+    ) -> Result<InternalForces, ForceFailure> {
+        let fast = path != ForcePath::Generic;
         let mesh = &system.model.mesh;
         let reduced_formulation = ReducedHex::new("C3D8R");
         let mean_formulation = Continuum::new(
@@ -671,19 +711,54 @@ impl InternalForces {
                 dynamics: ElementDynamics::default(),
             });
         }
+        // The batched kernel takes the laws with a force-only stress (the spatial shortcut).
+        let batched = |material: u32| {
+            path == ForcePath::Blocked
+                && system.materials[material as usize]
+                    .isochoric_kirchhoff_stress(&Matrix3::identity(), 1.0)
+                    .is_some()
+        };
+        let (to_block, reduced): (Vec<_>, Vec<_>) =
+            reduced.into_iter().partition(|e| batched(e.material));
+        let (to_block_mean, mean): (Vec<_>, Vec<_>) =
+            mean.into_iter().partition(|e| batched(e.material));
         let threads = rayon::current_num_threads();
         Ok(InternalForces {
             reduced,
             mean,
+            reduced_blocks: ReducedBlock::pack(to_block),
+            mean_blocks: MeanBlock::pack(to_block_mean),
             generic,
             kinematics,
             buffers: vec![Vec::new(); threads.saturating_sub(1)],
         })
     }
 
-    /// Element count on each path (C3D8R, mean dilatation, generic).
+    /// Element count on each path (C3D8R, mean dilatation, generic), batched or not.
     pub fn path_counts(&self) -> (usize, usize, usize) {
-        (self.reduced.len(), self.mean.len(), self.generic.len())
+        (
+            self.reduced.len()
+                + self
+                    .reduced_blocks
+                    .iter()
+                    .map(|b| b.element_count())
+                    .sum::<usize>(),
+            self.mean.len()
+                + self
+                    .mean_blocks
+                    .iter()
+                    .map(|b| b.element_count())
+                    .sum::<usize>(),
+            self.generic.len(),
+        )
+    }
+
+    /// Elements in the batched kernel (C3D8R, mean dilatation).
+    pub fn batched_counts(&self) -> (usize, usize) {
+        (
+            self.reduced_blocks.iter().map(|b| b.element_count()).sum(),
+            self.mean_blocks.iter().map(|b| b.element_count()).sum(),
+        )
     }
 
     /// Visit every element's dynamics with its instance index.
@@ -692,6 +767,12 @@ impl InternalForces {
             .iter_mut()
             .map(|e| (e.instance, &mut e.dynamics))
             .chain(self.mean.iter_mut().map(|e| (e.instance, &mut e.dynamics)))
+            .chain(
+                self.reduced_blocks
+                    .iter_mut()
+                    .flat_map(|b| b.dynamics_mut()),
+            )
+            .chain(self.mean_blocks.iter_mut().flat_map(|b| b.dynamics_mut()))
             .chain(
                 self.generic
                     .iter_mut()
@@ -711,7 +792,9 @@ impl InternalForces {
         let materials = &system.materials;
         let mut summary = ForceSummary::default();
         let threads = self.buffers.len() + 1;
-        let parallel = threads > 1 && self.reduced.len() + self.mean.len() >= 256;
+        let (blocked_reduced, blocked_mean) = self.batched_counts();
+        let fast = self.reduced.len() + self.mean.len() + blocked_reduced + blocked_mean;
+        let parallel = threads > 1 && fast >= 256;
         if !parallel {
             summary = element_chunk(
                 &mut self.reduced,
@@ -720,18 +803,24 @@ impl InternalForces {
                 evaluation,
                 force,
             )?;
+            let blocked = block_chunk(
+                &mut self.reduced_blocks,
+                &mut self.mean_blocks,
+                materials,
+                evaluation,
+                force,
+            )?;
+            summary = summary.merge(blocked);
         } else {
+            // Each thread adds into its own force vector over contiguous ranges of elements
+            // and blocks; the vectors are summed after.
             for b in &mut self.buffers {
                 b.resize(force.len(), 0.0);
             }
-            let reduced_chunk = self.reduced.len().div_ceil(threads).max(1);
-            let mean_chunk = self.mean.len().div_ceil(threads).max(1);
-            let mut reduced_chunks: Vec<&mut [ReducedElement]> =
-                self.reduced.chunks_mut(reduced_chunk).collect();
-            let mut mean_chunks: Vec<&mut [MeanElement]> =
-                self.mean.chunks_mut(mean_chunk).collect();
-            reduced_chunks.resize_with(threads, Default::default);
-            mean_chunks.resize_with(threads, Default::default);
+            let reduced_chunks = split(&mut self.reduced, threads);
+            let mean_chunks = split(&mut self.mean, threads);
+            let reduced_block_chunks = split(&mut self.reduced_blocks, threads);
+            let mean_block_chunks = split(&mut self.mean_blocks, threads);
             let mut targets: Vec<&mut [f64]> = Vec::with_capacity(threads);
             targets.push(&mut *force);
             for b in &mut self.buffers {
@@ -741,9 +830,20 @@ impl InternalForces {
             let results: Vec<Result<ForceSummary, ForceFailure>> = targets
                 .into_par_iter()
                 .zip(reduced_chunks.into_par_iter().zip(mean_chunks))
-                .map(|(target, (reduced, mean))| {
-                    element_chunk(reduced, mean, materials, evaluation, target)
-                })
+                .zip(reduced_block_chunks.into_par_iter().zip(mean_block_chunks))
+                .map(
+                    |((target, (reduced, mean)), (reduced_blocks, mean_blocks))| {
+                        let summary = element_chunk(reduced, mean, materials, evaluation, target)?;
+                        let blocked = block_chunk(
+                            reduced_blocks,
+                            mean_blocks,
+                            materials,
+                            evaluation,
+                            target,
+                        )?;
+                        Ok(summary.merge(blocked))
+                    },
+                )
                 .collect();
             for r in results {
                 summary = summary.merge(r?);
@@ -929,12 +1029,23 @@ fn element_point_results(
     Ok(())
 }
 
-/// Cauchy stress, logarithmic strain and SENER of one point for the output database.
-fn output_point(f: &Matrix3<f64>, sigma: &Matrix3<f64>, energy: f64, volume: f64) -> PointResult {
-    let log_strain = symmetric_function(&(f * f.transpose()), |l| 0.5 * l.ln());
+/// Cauchy stress, logarithmic strain (when `log_strain`: an eigen-decomposition per point,
+/// the costliest part of a frame; else zero) and SENER of one point for the output database.
+fn output_point(
+    f: &Matrix3<f64>,
+    sigma: &Matrix3<f64>,
+    energy: f64,
+    volume: f64,
+    log_strain: bool,
+) -> PointResult {
+    let log_strain = if log_strain {
+        voigt(&symmetric_function(&(f * f.transpose()), |l| 0.5 * l.ln()))
+    } else {
+        [0.0; 6]
+    };
     PointResult {
         stress: voigt(sigma),
-        log_strain: voigt(&log_strain),
+        log_strain,
         strain_energy_density: energy,
         // The fast paths take only stateless laws: no creep.
         creep_energy_increment: 0.0,
@@ -946,7 +1057,8 @@ fn output_point(f: &Matrix3<f64>, sigma: &Matrix3<f64>, energy: f64, volume: f64
 impl InternalForces {
     /// Integration-point results of every element at `u` for a field frame: the fast paths
     /// from their own data (the element routines' results, without recomputing the
-    /// reference geometry), the others through the element routines.
+    /// reference geometry; LE only when `log_strain`), the others through the element
+    /// routines.
     pub fn point_results(
         &self,
         system: &mut System<'_>,
@@ -954,6 +1066,7 @@ impl InternalForces {
         u: &[[f64; 3]],
         dt: f64,
         time: f64,
+        log_strain: bool,
     ) -> Result<Vec<PointResult>, ForceFailure> {
         let mut points = vec![PointResult::default(); system.point_count];
         let evaluation = Evaluation {
@@ -965,7 +1078,12 @@ impl InternalForces {
             energies: true,
         };
         let fail = |instance: u32| move |error| ForceFailure { instance, error };
-        for e in &self.reduced {
+        let reduced = self
+            .reduced
+            .iter()
+            .cloned()
+            .chain(self.reduced_blocks.iter().flat_map(|b| b.unpack()));
+        for e in reduced {
             let material = &*system.materials[e.material as usize];
             let mut h = [[0.0f64; 3]; 3];
             for (a, &n) in e.nodes.iter().enumerate() {
@@ -997,9 +1115,14 @@ impl InternalForces {
                 sigma[(k, k)] += du_dj;
             }
             let offset = system.elements[e.instance as usize].point_offset;
-            points[offset] = output_point(&f, &sigma, energy, e.volume);
+            points[offset] = output_point(&f, &sigma, energy, e.volume, log_strain);
         }
-        for e in &self.mean {
+        let mean = self
+            .mean
+            .iter()
+            .cloned()
+            .chain(self.mean_blocks.iter().flat_map(|b| b.unpack()));
+        for e in mean {
             let material = &*system.materials[e.material as usize];
             let mut deformation = [Matrix3::<f64>::zeros(); 8];
             let mut current = 0.0;
@@ -1041,6 +1164,7 @@ impl InternalForces {
                     &sigma,
                     energy - pointwise + mean.energy,
                     e.point_volumes[q],
+                    log_strain,
                 );
             }
         }
@@ -1203,6 +1327,191 @@ mod tests {
         }
     }
 
+    /// A distorted 3 × 3 × 2 block of `element`: the first 10 elements neo-Hookean, the
+    /// other 8 Yeoh (two materials, so that blocks split at the material change and some are
+    /// partly filled).
+    fn distorted_block(element: &str) -> crate::model::Model {
+        let (nx, ny, nz) = (3usize, 3usize, 2usize);
+        let id = |i: usize, j: usize, k: usize| 1 + i + (nx + 1) * (j + (ny + 1) * k);
+        let mut deck = String::from("*NODE\n");
+        for k in 0..=nz {
+            for j in 0..=ny {
+                for i in 0..=nx {
+                    let (x, y, z) = (i as f64, j as f64, k as f64);
+                    let n = id(i, j, k) as f64;
+                    deck += &format!(
+                        "{},{},{},{}\n",
+                        id(i, j, k),
+                        x + 0.12 * (1.7 * n).sin(),
+                        y + 0.1 * (2.3 * n).cos() + 0.05 * x,
+                        z + 0.08 * (0.9 * n).sin()
+                    );
+                }
+            }
+        }
+        let mut sets = [String::new(), String::new()];
+        deck += &format!("*ELEMENT, TYPE={element}\n");
+        let mut number = 0;
+        for k in 0..nz {
+            for j in 0..ny {
+                for i in 0..nx {
+                    number += 1;
+                    deck += &format!(
+                        "{number},{},{},{},{},{},{},{},{}\n",
+                        id(i, j, k),
+                        id(i + 1, j, k),
+                        id(i + 1, j + 1, k),
+                        id(i, j + 1, k),
+                        id(i, j, k + 1),
+                        id(i + 1, j, k + 1),
+                        id(i + 1, j + 1, k + 1),
+                        id(i, j + 1, k + 1)
+                    );
+                    sets[usize::from(number > 10)] += &format!("{number}\n");
+                }
+            }
+        }
+        deck += &format!("*ELSET, ELSET=A\n{}*ELSET, ELSET=B\n{}", sets[0], sets[1]);
+        deck += "*MATERIAL, NAME=R\n*HYPERELASTIC, NEO HOOKE\n0.5, 0.02\n*DENSITY\n1e-3\n\
+                 *MATERIAL, NAME=Y\n*HYPERELASTIC, YEOH\n0.4, -0.03, 0.004, 0.03\n*DENSITY\n1e-3\n\
+                 *SOLID SECTION, ELSET=A, MATERIAL=R\n*SOLID SECTION, ELSET=B, MATERIAL=Y\n";
+        let (_, model, diags) =
+            crate::load_text(Path::new("t.inp"), &deck, &crate::ReadOptions::default());
+        assert!(!diags.has_errors(), "{:?}", diags.diagnostics);
+        model
+    }
+
+    /// Three evaluations on `path` (from rest, then two increments with the step's bulk
+    /// viscosity); the last summary, forces and each element's dynamics by instance.
+    fn evaluations_on(
+        system: &mut System<'_>,
+        path: ForcePath,
+    ) -> (ForceSummary, Vec<f64>, Vec<ElementDynamics>) {
+        let n = system.node_count;
+        let mut forces =
+            InternalForces::with_path(system, Kinematics::Finite, Convention::Abaqus, path)
+                .unwrap();
+        for (i, d) in forces.dynamics_mut() {
+            d.speed = 30.0 + i as f64;
+            d.density = 1e-3;
+            d.length_factor = 0.6;
+            d.rayleigh = (0.0, 1e-5);
+        }
+        let mut f = vec![0.0; 3 * n];
+        let mut summary = ForceSummary::default();
+        let states = [0.0, 0.04, 0.07, 0.09].map(|scale| displacement(n, scale));
+        for k in 1..4 {
+            let evaluation = Evaluation {
+                displacement: &states[k],
+                previous_displacement: &states[k - 1],
+                increment: if k == 1 { 0.0 } else { 1e-3 },
+                time: 0.0,
+                bulk_viscosity: BulkViscosity::default(),
+                energies: true,
+            };
+            summary = forces.evaluate(system, &evaluation, &mut f).unwrap();
+        }
+        let mut dynamics = vec![ElementDynamics::default(); system.elements.len()];
+        for (i, d) in forces.dynamics_mut() {
+            dynamics[i as usize] = *d;
+        }
+        (summary, f, dynamics)
+    }
+
+    /// Requirement: the batched kernel (C3D8R and C3D8 in blocks, one material call per
+    /// block) gives the per-element loops' forces, strain and hourglass energies,
+    /// bulk-viscosity dissipation, element stable increments, bulk-viscosity stresses and
+    /// the critical element to 1e-12, on a distorted two-material mesh with partly filled
+    /// blocks, under finite strain and bulk viscosity.
+    #[test]
+    fn blocked_kernel_agrees_with_the_elementwise_loops() {
+        for element in ["C3D8R", "C3D8"] {
+            let model = distorted_block(element);
+            let mut system = System::build(&model, Convention::Abaqus, PatternKind::SymmetricLower)
+                .unwrap_or_else(|d| panic!("{d:?}"));
+            let probe = InternalForces::with_path(
+                &system,
+                Kinematics::Finite,
+                Convention::Abaqus,
+                ForcePath::Blocked,
+            )
+            .unwrap();
+            let batched = probe.batched_counts();
+            assert_eq!(batched.0 + batched.1, 18, "{element}: {batched:?}");
+            assert!(probe.reduced.is_empty() && probe.mean.is_empty());
+            let (blocked, f_blocked, d_blocked) = evaluations_on(&mut system, ForcePath::Blocked);
+            let (reference, f_reference, d_reference) =
+                evaluations_on(&mut system, ForcePath::Elementwise);
+            let scale = f_reference.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+            assert!(scale > 1e-3);
+            for (a, b) in f_blocked.iter().zip(&f_reference) {
+                assert!((a - b).abs() <= 1e-12 * scale, "{element}: {a} vs {b}");
+            }
+            let close = |a: f64, b: f64, what: &str| {
+                assert!(
+                    (a - b).abs() <= 1e-12 * b.abs().max(1e-300),
+                    "{element} {what}: {a} vs {b}"
+                );
+            };
+            close(blocked.strain_energy, reference.strain_energy, "ALLSE");
+            if element == "C3D8R" {
+                assert!(reference.artificial_energy > 0.0);
+            }
+            close(
+                blocked.artificial_energy,
+                reference.artificial_energy,
+                "ALLAE",
+            );
+            assert!(reference.viscous_dissipation != 0.0);
+            close(
+                blocked.viscous_dissipation,
+                reference.viscous_dissipation,
+                "ALLVD",
+            );
+            close(blocked.stable_increment, reference.stable_increment, "Δt");
+            assert_eq!(blocked.critical_instance, reference.critical_instance);
+            for (a, b) in d_blocked.iter().zip(&d_reference) {
+                close(a.stable_increment, b.stable_increment, "element Δt");
+                close(a.viscous_stress, b.viscous_stress, "q");
+                close(a.volume_ratio, b.volume_ratio, "θ");
+            }
+        }
+    }
+
+    /// Requirement: an inverted element in the batched kernel is reported with its instance
+    /// (a diagnostic at the element, not a panic).
+    #[test]
+    fn blocked_kernel_reports_inverted_elements() {
+        let model = distorted_block("C3D8R");
+        let mut system = System::build(&model, Convention::Abaqus, PatternKind::SymmetricLower)
+            .unwrap_or_else(|d| panic!("{d:?}"));
+        let mut forces = InternalForces::with_path(
+            &system,
+            Kinematics::Finite,
+            Convention::Abaqus,
+            ForcePath::Blocked,
+        )
+        .unwrap();
+        let n = system.node_count;
+        let mut u = displacement(n, 0.0);
+        // Push node 1 through its element: element 1 (instance 0) inverts.
+        u[0] = [3.0, 3.0, 3.0];
+        let evaluation = Evaluation {
+            displacement: &u,
+            previous_displacement: &u,
+            increment: 0.0,
+            time: 0.0,
+            bulk_viscosity: BulkViscosity::default(),
+            energies: false,
+        };
+        let mut f = vec![0.0; 3 * n];
+        let failure = forces
+            .evaluate(&mut system, &evaluation, &mut f)
+            .unwrap_err();
+        assert_eq!(failure.instance, 0);
+        assert!(matches!(failure.error, ElementError::Inverted { .. }));
+    }
+
     /// Requirement: the frame output of the fast paths (S, LE, SENER, point volumes) is the
     /// element routines' output.
     #[test]
@@ -1216,7 +1525,7 @@ mod tests {
             let forces =
                 InternalForces::new(&system, Kinematics::Finite, Convention::Abaqus, true).unwrap();
             let fast = forces
-                .point_results(&mut system, &u0, &u, 1e-3, 0.0)
+                .point_results(&mut system, &u0, &u, 1e-3, 0.0, true)
                 .unwrap();
             let slow = point_results(&mut system, &u0, &u, 1e-3, 0.0, Kinematics::Finite).unwrap();
             assert_eq!(fast.len(), slow.len());
@@ -1294,21 +1603,33 @@ mod timing {
     use crate::element::registry::Convention;
 
     /// Not a requirement: the force loop's time per element and evaluation on the deck named
-    /// by `TREAD_FORCE_DECK` (the best of 100 evaluations, to see through a loaded machine).
+    /// by `TREAD_FORCE_DECK` (the best of `TREAD_FORCE_EVALUATIONS`, default 100, to see
+    /// through a loaded machine), on the batched kernel or, with
+    /// `TREAD_FORCE_PATH=elements`, the per-element loops (compare the two under
+    /// `valgrind --tool=callgrind --toggle-collect='*InternalForces*evaluate*'`).
     /// `TREAD_FORCE_DECK=deck.inp cargo test --release --lib force_loop_timing -- --ignored
     /// --nocapture`.
     #[test]
     #[ignore]
     fn force_loop_timing() {
-        let Ok(path) = std::env::var("TREAD_FORCE_DECK") else {
+        let Ok(deck) = std::env::var("TREAD_FORCE_DECK") else {
             return;
         };
-        let (_, model, diags) = crate::load(std::path::Path::new(&path), &Default::default());
+        let (_, model, diags) = crate::load(std::path::Path::new(&deck), &Default::default());
         assert!(!diags.has_errors());
         let mut system = System::build(&model, Convention::Abaqus, PatternKind::SymmetricLower)
             .unwrap_or_else(|d| panic!("{d:?}"));
+        let path = match std::env::var("TREAD_FORCE_PATH").as_deref() {
+            Ok("elements") => ForcePath::Elementwise,
+            _ => ForcePath::Blocked,
+        };
+        let evaluations: usize = std::env::var("TREAD_FORCE_EVALUATIONS")
+            .ok()
+            .and_then(|v| v.parse().ok())
+            .unwrap_or(100);
         let mut forces =
-            InternalForces::new(&system, Kinematics::Finite, Convention::Abaqus, true).unwrap();
+            InternalForces::with_path(&system, Kinematics::Finite, Convention::Abaqus, path)
+                .unwrap();
         for (_, d) in forces.dynamics_mut() {
             d.speed = 3e5;
             d.density = 1.1e-9;
@@ -1320,7 +1641,7 @@ mod timing {
             .collect();
         let mut f = vec![0.0; 3 * n];
         let mut best = f64::INFINITY;
-        for k in 0..100 {
+        for k in 0..evaluations {
             let evaluation = Evaluation {
                 displacement: &u,
                 previous_displacement: &u,
@@ -1335,7 +1656,7 @@ mod timing {
         }
         let elements = system.elements.len() as f64;
         eprintln!(
-            "{path}: {} elements {:?}, best {:.1} ns per element and evaluation",
+            "{deck}: {} elements {:?} {path:?}, best {:.1} ns per element and evaluation",
             elements,
             forces.path_counts(),
             1e9 * best / elements

@@ -1,0 +1,599 @@
+//! The batched internal-force kernel of explicit dynamics: C3D8R and C3D8 (mean dilatation)
+//! bricks of one stateless material in blocks of [`LANES`] elements, structure of arrays
+//! (every per-element quantity is an array over the block's lanes, `[..][lane]`), so that
+//! the contractions of [`super::forces`] run across elements in SIMD lanes and the material
+//! is called once per block ([`Material::isochoric_kirchhoff_batch`],
+//! [`Material::volumetric_batch`]) instead of once per point.
+//!
+//! The formulas are those of the per-element path (the reference, kept in
+//! [`super::forces::ReducedElement`] and [`super::forces::MeanElement`], and tested against
+//! this kernel): with [H | q] = Σ_a u_a ⊗ row_a, F = I + H, J = det F,
+//!
+//! ```text
+//! P   = (τ_iso/J + (U'(J̃) + q_bv) I) cof F        J̃ = J (C3D8R) or θ̄ (C3D8)
+//! f_a = Σ_q dV_q P_q ∇_X N_a  (+ k q_α g_α,a for the C3D8R hourglass modes)
+//! ```
+//!
+//! A block that is not full repeats its first element in the unused lanes (valid geometry,
+//! so the arithmetic stays finite); those lanes are computed and never scattered, summed or
+//! stored.
+
+#![allow(
+    clippy::needless_range_loop,
+    reason = "index loops over lanes and tensor indices mirror the formulas and vectorise"
+)]
+
+use super::forces::{
+    largest_face_squared, rate_terms, ElementDynamics, Evaluation, ForceFailure, ForceSummary,
+    MeanElement, ReducedElement,
+};
+use crate::element::ElementError;
+use crate::material::batch::{KirchhoffBatch, BATCH_POINTS};
+use crate::material::Material;
+use nalgebra::Matrix3;
+
+/// Elements per block: two AVX2 registers of f64 per quantity.
+pub const LANES: usize = 8;
+
+/// Points of a block of mean-dilatation bricks in one batch: 8 per element.
+const MEAN_LANES: usize = BATCH_POINTS / 8;
+
+/// A block of C3D8R elements of one material.
+#[derive(Clone, Debug)]
+pub struct ReducedBlock {
+    len: usize,
+    material: u32,
+    instances: [u32; LANES],
+    nodes: [[u32; LANES]; 8],
+    /// Rows b̄_x, b̄_y, b̄_z, g_1 … g_4 over the 8 nodes: `shape[r][a][lane]`.
+    shape: [[[f64; LANES]; 8]; 7],
+    volume: [f64; LANES],
+    hourglass_stiffness: [f64; LANES],
+    /// Mean reference area vectors of the three pairs of opposite faces.
+    faces: [[[f64; 3]; 3]; LANES],
+    pub dynamics: [ElementDynamics; LANES],
+}
+
+/// A block of C3D8/C3D8H elements (mean dilatation) of one material.
+#[derive(Clone, Debug)]
+pub struct MeanBlock {
+    len: usize,
+    material: u32,
+    instances: [u32; MEAN_LANES],
+    nodes: [[u32; MEAN_LANES]; 8],
+    volume: [f64; MEAN_LANES],
+    /// ∇_X N_a at point q: `gradients[q][a][k][lane]`.
+    gradients: [[[[f64; MEAN_LANES]; 3]; 8]; 8],
+    point_volumes: [[f64; MEAN_LANES]; 8],
+    faces: [[[f64; 3]; 3]; MEAN_LANES],
+    pub dynamics: [ElementDynamics; MEAN_LANES],
+}
+
+/// The cofactor cof F = J F⁻ᵀ of F given row-major by lanes, `f[3 i + j][lane]`.
+#[inline(always)]
+fn cofactor_lanes<const N: usize>(f: &[[f64; N]; 9]) -> [[f64; N]; 9] {
+    let mut c = [[0.0; N]; 9];
+    for l in 0..N {
+        let g = |k: usize| f[k][l];
+        c[0][l] = g(4) * g(8) - g(5) * g(7);
+        c[1][l] = g(5) * g(6) - g(3) * g(8);
+        c[2][l] = g(3) * g(7) - g(4) * g(6);
+        c[3][l] = g(2) * g(7) - g(1) * g(8);
+        c[4][l] = g(0) * g(8) - g(2) * g(6);
+        c[5][l] = g(1) * g(6) - g(0) * g(7);
+        c[6][l] = g(1) * g(5) - g(2) * g(4);
+        c[7][l] = g(2) * g(3) - g(0) * g(5);
+        c[8][l] = g(0) * g(4) - g(1) * g(3);
+    }
+    c
+}
+
+/// Full Voigt index (11, 22, 33, 12, 13, 23) of the symmetric component (i, j).
+const SYMMETRIC: [[usize; 3]; 3] = [[0, 3, 4], [3, 1, 5], [4, 5, 2]];
+
+fn matrix_of<const N: usize>(a: &[[f64; N]; 9], l: usize) -> Matrix3<f64> {
+    Matrix3::from_fn(|i, j| a[3 * i + j][l])
+}
+
+/// The nodal displacements of a block by lane, `[component][node][lane]`.
+#[inline(always)]
+fn gather<const N: usize>(u: &[[f64; 3]], nodes: &[[u32; N]; 8]) -> [[[f64; N]; 8]; 3] {
+    let mut ue = [[[0.0f64; N]; 8]; 3];
+    for a in 0..8 {
+        for l in 0..N {
+            let ua = u[nodes[a][l] as usize];
+            for i in 0..3 {
+                ue[i][a][l] = ua[i];
+            }
+        }
+    }
+    ue
+}
+
+/// Adds the nodal forces of the first `len` lanes, `fe[component][node][lane]`, into `force`.
+#[inline(always)]
+fn scatter<const N: usize>(
+    fe: &[[[f64; N]; 8]; 3],
+    nodes: &[[u32; N]; 8],
+    len: usize,
+    force: &mut [f64],
+) {
+    for l in 0..len {
+        for a in 0..8 {
+            let base = 3 * nodes[a][l] as usize;
+            for i in 0..3 {
+                force[base + i] += fe[i][a][l];
+            }
+        }
+    }
+}
+
+/// The instances and dynamics of the first `len` lanes.
+fn lane_dynamics<'a, const N: usize>(
+    instances: &'a [u32; N],
+    dynamics: &'a mut [ElementDynamics; N],
+    len: usize,
+) -> impl Iterator<Item = (u32, &'a mut ElementDynamics)> {
+    instances.iter().copied().zip(dynamics.iter_mut()).take(len)
+}
+
+/// The failure of a law that has no force-only stress (blocks are only built for laws that
+/// have one, so this is a guard, not a path).
+fn no_batched_stress(material: &dyn Material, instance: u32) -> ForceFailure {
+    ForceFailure {
+        instance,
+        error: ElementError::Material {
+            point: 1,
+            reason: format!(
+                "{}: no force-only stress for the batched loop",
+                material.name()
+            ),
+        },
+    }
+}
+
+/// Groups elements of one material, in their order, into blocks of up to `lanes`.
+fn group<E>(elements: Vec<E>, lanes: usize, material: impl Fn(&E) -> u32) -> Vec<Vec<E>> {
+    let mut blocks: Vec<Vec<E>> = Vec::new();
+    for e in elements {
+        match blocks.last_mut() {
+            Some(b) if b.len() < lanes && material(&b[0]) == material(&e) => b.push(e),
+            _ => blocks.push(vec![e]),
+        }
+    }
+    blocks
+}
+
+impl ReducedBlock {
+    /// Blocks of `elements` (each block one material, elements in their order).
+    pub fn pack(elements: Vec<ReducedElement>) -> Vec<ReducedBlock> {
+        group(elements, LANES, |e| e.material)
+            .into_iter()
+            .map(|members| {
+                let mut block = ReducedBlock {
+                    len: members.len(),
+                    material: members[0].material,
+                    instances: [0; LANES],
+                    nodes: [[0; LANES]; 8],
+                    shape: [[[0.0; LANES]; 8]; 7],
+                    volume: [0.0; LANES],
+                    hourglass_stiffness: [0.0; LANES],
+                    faces: [[[0.0; 3]; 3]; LANES],
+                    dynamics: [ElementDynamics::default(); LANES],
+                };
+                for l in 0..LANES {
+                    let e = &members[if l < members.len() { l } else { 0 }];
+                    block.instances[l] = e.instance;
+                    for a in 0..8 {
+                        block.nodes[a][l] = e.nodes[a];
+                        for r in 0..7 {
+                            block.shape[r][a][l] = e.shape[r][a];
+                        }
+                    }
+                    block.volume[l] = e.volume;
+                    block.hourglass_stiffness[l] = e.hourglass_stiffness;
+                    block.faces[l] = e.faces;
+                    block.dynamics[l] = e.dynamics;
+                }
+                block
+            })
+            .collect()
+    }
+
+    /// The block's elements in the per-element form (frame output).
+    pub fn unpack(&self) -> impl Iterator<Item = ReducedElement> + '_ {
+        (0..self.len).map(move |l| ReducedElement {
+            instance: self.instances[l],
+            material: self.material,
+            nodes: std::array::from_fn(|a| self.nodes[a][l]),
+            shape: std::array::from_fn(|r| std::array::from_fn(|a| self.shape[r][a][l])),
+            volume: self.volume[l],
+            hourglass_stiffness: self.hourglass_stiffness[l],
+            faces: self.faces[l],
+            dynamics: self.dynamics[l],
+        })
+    }
+
+    pub fn element_count(&self) -> usize {
+        self.len
+    }
+
+    /// The elements' instances and dynamics.
+    pub fn dynamics_mut(&mut self) -> impl Iterator<Item = (u32, &mut ElementDynamics)> {
+        lane_dynamics(&self.instances, &mut self.dynamics, self.len)
+    }
+
+    #[inline(always)]
+    fn force(
+        &mut self,
+        material: &dyn Material,
+        evaluation: &Evaluation<'_>,
+        batch: &mut KirchhoffBatch,
+        force: &mut [f64],
+        summary: &mut ForceSummary,
+    ) -> Result<(), ForceFailure> {
+        let u = evaluation.displacement;
+        let ue = gather(u, &self.nodes);
+        // [H | q]: h[i][r] = Σ_a u_ai shape_ra, pairwise over the nodes as in the reference.
+        let mut h = [[[0.0f64; LANES]; 7]; 3];
+        for i in 0..3 {
+            for r in 0..7 {
+                for l in 0..LANES {
+                    let p = |a: usize| ue[i][a][l] * self.shape[r][a][l];
+                    h[i][r][l] = ((p(0) + p(1)) + (p(2) + p(3))) + ((p(4) + p(5)) + (p(6) + p(7)));
+                }
+            }
+        }
+        let mut f = [[0.0f64; LANES]; 9];
+        for i in 0..3 {
+            for k in 0..3 {
+                for l in 0..LANES {
+                    f[3 * i + k][l] = h[i][k][l] + if i == k { 1.0 } else { 0.0 };
+                }
+            }
+        }
+        let cof = cofactor_lanes(&f);
+        let mut det = [0.0f64; LANES];
+        for l in 0..LANES {
+            det[l] = f[0][l] * cof[0][l] + f[1][l] * cof[1][l] + f[2][l] * cof[2][l];
+        }
+        for l in 0..self.len {
+            if !(det[l] > 0.0 && det[l].is_finite()) {
+                return Err(ForceFailure {
+                    instance: self.instances[l],
+                    error: ElementError::Inverted {
+                        point: 1,
+                        det: det[l],
+                    },
+                });
+            }
+        }
+        batch.len = LANES;
+        for k in 0..9 {
+            batch.deformation[k][..LANES].copy_from_slice(&f[k]);
+        }
+        batch.jacobian[..LANES].copy_from_slice(&det);
+        let (mut du_dj, mut volumetric) = ([0.0; LANES], [0.0; LANES]);
+        if !material.isochoric_kirchhoff_batch(batch)
+            || !material.volumetric_batch(&det, &mut du_dj, &mut volumetric)
+        {
+            return Err(no_batched_stress(material, self.instances[0]));
+        }
+        // Rate terms per element: stable increment and bulk viscosity.
+        let mut pressure = du_dj;
+        for l in 0..self.len {
+            let length = det[l] * self.volume[l]
+                / largest_face_squared(&matrix_of(&cof, l), &self.faces[l]).sqrt();
+            let (q, increment, dissipation) = rate_terms(
+                &mut self.dynamics[l],
+                det[l],
+                length,
+                self.volume[l],
+                evaluation,
+            );
+            summary.element(self.instances[l], increment);
+            summary.viscous_dissipation += dissipation;
+            pressure[l] += q;
+        }
+        // σ = τ_iso/J + (U' + q) I, then m = [V σ cof F | k q].
+        let mut m = [[[0.0f64; LANES]; 7]; 3];
+        for i in 0..3 {
+            for k in 0..3 {
+                for l in 0..LANES {
+                    let inverse_j = 1.0 / det[l];
+                    let mut s = 0.0;
+                    for j in 0..3 {
+                        let mut sigma = batch.stress[SYMMETRIC[i][j]][l] * inverse_j;
+                        if i == j {
+                            sigma += pressure[l];
+                        }
+                        s += sigma * cof[3 * j + k][l];
+                    }
+                    m[i][k][l] = self.volume[l] * s;
+                }
+            }
+            for r in 3..7 {
+                for l in 0..LANES {
+                    m[i][r][l] = self.hourglass_stiffness[l] * h[i][r][l];
+                }
+            }
+        }
+        let mut fe = [[[0.0f64; LANES]; 8]; 3];
+        for i in 0..3 {
+            for r in 0..7 {
+                for a in 0..8 {
+                    for l in 0..LANES {
+                        fe[i][a][l] += m[i][r][l] * self.shape[r][a][l];
+                    }
+                }
+            }
+        }
+        scatter(&fe, &self.nodes, self.len, force);
+        if evaluation.energies {
+            for l in 0..self.len {
+                summary.strain_energy += (batch.energy[l] + volumetric[l]) * self.volume[l];
+                let mut q2 = 0.0;
+                for i in 0..3 {
+                    for r in 3..7 {
+                        q2 += h[i][r][l] * h[i][r][l];
+                    }
+                }
+                summary.artificial_energy += 0.5 * self.hourglass_stiffness[l] * q2;
+            }
+        }
+        Ok(())
+    }
+}
+
+impl MeanBlock {
+    /// Blocks of `elements` (each block one material, elements in their order).
+    pub fn pack(elements: Vec<MeanElement>) -> Vec<MeanBlock> {
+        group(elements, MEAN_LANES, |e| e.material)
+            .into_iter()
+            .map(|members| {
+                let mut block = MeanBlock {
+                    len: members.len(),
+                    material: members[0].material,
+                    instances: [0; MEAN_LANES],
+                    nodes: [[0; MEAN_LANES]; 8],
+                    volume: [0.0; MEAN_LANES],
+                    gradients: [[[[0.0; MEAN_LANES]; 3]; 8]; 8],
+                    point_volumes: [[0.0; MEAN_LANES]; 8],
+                    faces: [[[0.0; 3]; 3]; MEAN_LANES],
+                    dynamics: [ElementDynamics::default(); MEAN_LANES],
+                };
+                for l in 0..MEAN_LANES {
+                    let e = &members[if l < members.len() { l } else { 0 }];
+                    block.instances[l] = e.instance;
+                    block.volume[l] = e.volume;
+                    block.faces[l] = e.faces;
+                    block.dynamics[l] = e.dynamics;
+                    for a in 0..8 {
+                        block.nodes[a][l] = e.nodes[a];
+                    }
+                    for q in 0..8 {
+                        block.point_volumes[q][l] = e.point_volumes[q];
+                        for a in 0..8 {
+                            for k in 0..3 {
+                                block.gradients[q][a][k][l] = e.gradients[q][a][k];
+                            }
+                        }
+                    }
+                }
+                block
+            })
+            .collect()
+    }
+
+    /// The block's elements in the per-element form (frame output).
+    pub fn unpack(&self) -> impl Iterator<Item = MeanElement> + '_ {
+        (0..self.len).map(move |l| MeanElement {
+            instance: self.instances[l],
+            material: self.material,
+            nodes: std::array::from_fn(|a| self.nodes[a][l]),
+            volume: self.volume[l],
+            gradients: std::array::from_fn(|q| {
+                std::array::from_fn(|a| std::array::from_fn(|k| self.gradients[q][a][k][l]))
+            }),
+            point_volumes: std::array::from_fn(|q| self.point_volumes[q][l]),
+            faces: self.faces[l],
+            dynamics: self.dynamics[l],
+        })
+    }
+
+    pub fn element_count(&self) -> usize {
+        self.len
+    }
+
+    /// The elements' instances and dynamics.
+    pub fn dynamics_mut(&mut self) -> impl Iterator<Item = (u32, &mut ElementDynamics)> {
+        lane_dynamics(&self.instances, &mut self.dynamics, self.len)
+    }
+
+    #[inline(always)]
+    fn force(
+        &mut self,
+        material: &dyn Material,
+        evaluation: &Evaluation<'_>,
+        batch: &mut KirchhoffBatch,
+        force: &mut [f64],
+        summary: &mut ForceSummary,
+    ) -> Result<(), ForceFailure> {
+        const L: usize = MEAN_LANES;
+        let u = evaluation.displacement;
+        let ue = gather(u, &self.nodes);
+        // F, cof F and J at the 8 points; batch lane q L + l is point q of element l.
+        let mut cofactors = [[[0.0f64; L]; 9]; 8];
+        let mut current = [0.0f64; L];
+        let mut mean_cof = [[0.0f64; L]; 9];
+        for q in 0..8 {
+            let mut f = [[0.0f64; L]; 9];
+            for i in 0..3 {
+                for k in 0..3 {
+                    for l in 0..L {
+                        let mut s = if i == k { 1.0 } else { 0.0 };
+                        for a in 0..8 {
+                            s += ue[i][a][l] * self.gradients[q][a][k][l];
+                        }
+                        f[3 * i + k][l] = s;
+                    }
+                }
+            }
+            let cof = cofactor_lanes(&f);
+            for l in 0..L {
+                let det = f[0][l] * cof[0][l] + f[1][l] * cof[1][l] + f[2][l] * cof[2][l];
+                batch.jacobian[q * L + l] = det;
+                current[l] += det * self.point_volumes[q][l];
+            }
+            for k in 0..9 {
+                for l in 0..L {
+                    mean_cof[k][l] += cof[k][l] * self.point_volumes[q][l];
+                }
+                batch.deformation[k][q * L..(q + 1) * L].copy_from_slice(&f[k]);
+            }
+            cofactors[q] = cof;
+        }
+        for l in 0..self.len {
+            for q in 0..8 {
+                let det = batch.jacobian[q * L + l];
+                if !(det > 0.0 && det.is_finite()) {
+                    return Err(ForceFailure {
+                        instance: self.instances[l],
+                        error: ElementError::Inverted { point: q + 1, det },
+                    });
+                }
+            }
+        }
+        let mut ratio = [0.0f64; L];
+        for l in 0..L {
+            ratio[l] = current[l] / self.volume[l];
+        }
+        batch.len = 8 * L;
+        let (mut du_dj, mut volumetric) = ([0.0; L], [0.0; L]);
+        if !material.volumetric_batch(&ratio, &mut du_dj, &mut volumetric)
+            || !material.isochoric_kirchhoff_batch(batch)
+        {
+            return Err(no_batched_stress(material, self.instances[0]));
+        }
+        let mut pressure = du_dj;
+        for l in 0..self.len {
+            let mut mean = Matrix3::zeros();
+            for i in 0..3 {
+                for k in 0..3 {
+                    mean[(i, k)] = mean_cof[3 * i + k][l] / self.volume[l];
+                }
+            }
+            let length = current[l] / largest_face_squared(&mean, &self.faces[l]).sqrt();
+            let (q, increment, dissipation) = rate_terms(
+                &mut self.dynamics[l],
+                ratio[l],
+                length,
+                self.volume[l],
+                evaluation,
+            );
+            summary.element(self.instances[l], increment);
+            summary.viscous_dissipation += dissipation;
+            pressure[l] += q;
+        }
+        let mut fe = [[[0.0f64; L]; 8]; 3];
+        for q in 0..8 {
+            let cof = &cofactors[q];
+            // dV P = dV σ cof F, σ = τ_iso/J + (U'(θ̄) + q) I.
+            let mut p = [[0.0f64; L]; 9];
+            for i in 0..3 {
+                for k in 0..3 {
+                    for l in 0..L {
+                        let point = q * L + l;
+                        let inverse_j = 1.0 / batch.jacobian[point];
+                        let mut s = 0.0;
+                        for j in 0..3 {
+                            let mut sigma = batch.stress[SYMMETRIC[i][j]][point] * inverse_j;
+                            if i == j {
+                                sigma += pressure[l];
+                            }
+                            s += sigma * cof[3 * j + k][l];
+                        }
+                        p[3 * i + k][l] = self.point_volumes[q][l] * s;
+                    }
+                }
+            }
+            for a in 0..8 {
+                let g = &self.gradients[q][a];
+                for i in 0..3 {
+                    for l in 0..L {
+                        fe[i][a][l] += p[3 * i][l] * g[0][l]
+                            + p[3 * i + 1][l] * g[1][l]
+                            + p[3 * i + 2][l] * g[2][l];
+                    }
+                }
+            }
+        }
+        scatter(&fe, &self.nodes, self.len, force);
+        if evaluation.energies {
+            for l in 0..self.len {
+                for q in 0..8 {
+                    summary.strain_energy +=
+                        (batch.energy[q * L + l] + volumetric[l]) * self.point_volumes[q][l];
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
+/// The batched kernel over a range of blocks, adding into `force`.
+#[inline(always)]
+fn block_chunk_generic(
+    reduced: &mut [ReducedBlock],
+    mean: &mut [MeanBlock],
+    materials: &[Box<dyn Material>],
+    evaluation: &Evaluation<'_>,
+    force: &mut [f64],
+) -> Result<ForceSummary, ForceFailure> {
+    let mut summary = ForceSummary::default();
+    let mut batch = KirchhoffBatch::default();
+    for b in reduced.iter_mut() {
+        let material = &*materials[b.material as usize];
+        b.force(material, evaluation, &mut batch, force, &mut summary)?;
+    }
+    for b in mean.iter_mut() {
+        let material = &*materials[b.material as usize];
+        b.force(material, evaluation, &mut batch, force, &mut summary)?;
+    }
+    Ok(summary)
+}
+
+/// [`block_chunk_generic`] compiled for AVX2 and FMA.
+///
+/// # Safety
+/// The CPU must support AVX2 and FMA (checked by the caller).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+unsafe fn block_chunk_avx2(
+    reduced: &mut [ReducedBlock],
+    mean: &mut [MeanBlock],
+    materials: &[Box<dyn Material>],
+    evaluation: &Evaluation<'_>,
+    force: &mut [f64],
+) -> Result<ForceSummary, ForceFailure> {
+    block_chunk_generic(reduced, mean, materials, evaluation, force)
+}
+
+/// The batched kernel in the best instruction set the CPU has.
+pub fn block_chunk(
+    reduced: &mut [ReducedBlock],
+    mean: &mut [MeanBlock],
+    materials: &[Box<dyn Material>],
+    evaluation: &Evaluation<'_>,
+    force: &mut [f64],
+) -> Result<ForceSummary, ForceFailure> {
+    #[cfg(target_arch = "x86_64")]
+    {
+        if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma")
+        {
+            // SAFETY: the features were just detected.
+            return unsafe { block_chunk_avx2(reduced, mean, materials, evaluation, force) };
+        }
+    }
+    block_chunk_generic(reduced, mean, materials, evaluation, force)
+}
