@@ -217,7 +217,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                     values.fill(0.0);
                     rhs.fill(0.0);
                     let t = Instant::now();
-                    pool.install(|| assembler.assemble(&plan, &mut values, &mut rhs, routine))?;
+                    pool.install(|| {
+                        assembler.assemble(&plan, Some(&mut values), &mut rhs, routine)
+                    })?;
                     best = best.min(t.elapsed().as_secs_f64());
                 }
                 eprintln!(
@@ -231,7 +233,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         rhs.fill(0.0);
         Assembler::new(&plan, AssemblyStrategy::Serial).assemble(
             &plan,
-            &mut values,
+            Some(&mut values),
             &mut rhs,
             routine,
         )?;

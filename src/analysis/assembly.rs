@@ -196,10 +196,14 @@ impl Assembler {
     /// vector into `vector` (length = dof count). The targets are *added to*, so the caller
     /// zeroes them (or keeps contributions assembled before). On an element error the targets
     /// are partially assembled and the error names one failing element.
+    ///
+    /// Without `matrix_values` (a residual-only assembly) the routine's local matrix is
+    /// neither zeroed nor scattered: the routine is expected not to fill it, and whatever it
+    /// writes there is dropped.
     pub fn assemble<F, E>(
         &self,
         plan: &AssemblyPlan,
-        matrix_values: &mut [f64],
+        matrix_values: Option<&mut [f64]>,
         vector: &mut [f64],
         element_routine: F,
     ) -> Result<(), AssembleFailure<E>>
@@ -207,7 +211,15 @@ impl Assembler {
         F: Fn(usize, &mut [f64], &mut [f64]) -> Result<(), E> + Sync,
         E: std::error::Error + Send + 'static,
     {
-        check_len(plan.pattern.stored_entries(), matrix_values.len())?;
+        let with_matrix = matrix_values.is_some();
+        let mut no_matrix: [f64; 0] = [];
+        let matrix_values = match matrix_values {
+            Some(m) => {
+                check_len(plan.pattern.stored_entries(), m.len())?;
+                m
+            }
+            None => &mut no_matrix[..],
+        };
         check_len(plan.pattern.dof_count(), vector.len())?;
         let max_dofs = plan.elements.max_element_dofs();
         let new_scratch = || (vec![0.0; max_dofs * max_dofs], vec![0.0; max_dofs]);
@@ -225,7 +237,7 @@ impl Assembler {
                             compute_local(
                                 plan,
                                 element,
-                                local_matrix,
+                                with_matrix.then_some(&mut local_matrix[..]),
                                 local_vector,
                                 &element_routine,
                             )?;
@@ -235,7 +247,7 @@ impl Assembler {
                                 scatter_add(
                                     plan,
                                     element,
-                                    local_matrix,
+                                    with_matrix.then_some(&local_matrix[..]),
                                     local_vector,
                                     |i, v| matrix.add(i, v),
                                     |i, v| vec_out.add(i, v),
@@ -258,11 +270,17 @@ impl Assembler {
                         let mut v = vec![0.0; vector.len()];
                         let (mut lm, mut lv) = new_scratch();
                         for element in start..(start + chunk).min(element_count) {
-                            compute_local(plan, element, &mut lm, &mut lv, &element_routine)?;
+                            compute_local(
+                                plan,
+                                element,
+                                with_matrix.then_some(&mut lm[..]),
+                                &mut lv,
+                                &element_routine,
+                            )?;
                             scatter_add(
                                 plan,
                                 element,
-                                &lm,
+                                with_matrix.then_some(&lm[..]),
                                 &lv,
                                 |i, x| m[i] += x,
                                 |i, x| v[i] += x,
@@ -296,11 +314,17 @@ impl Assembler {
             _ => {
                 let (mut lm, mut lv) = new_scratch();
                 for element in 0..element_count {
-                    compute_local(plan, element, &mut lm, &mut lv, &element_routine)?;
+                    compute_local(
+                        plan,
+                        element,
+                        with_matrix.then_some(&mut lm[..]),
+                        &mut lv,
+                        &element_routine,
+                    )?;
                     scatter_add(
                         plan,
                         element,
-                        &lm,
+                        with_matrix.then_some(&lm[..]),
                         &lv,
                         |i, x| matrix_values[i] += x,
                         |i, x| vector[i] += x,
@@ -332,11 +356,13 @@ fn check_len<E: std::error::Error + 'static>(
     }
 }
 
+/// The *worker* step: one element's local arrays, zeroed first. `local_matrix` is the
+/// scratch of an assembly with a matrix; without one the routine gets an empty slice.
 #[inline]
 fn compute_local<F, E>(
     plan: &AssemblyPlan,
     element: usize,
-    local_matrix: &mut [f64],
+    local_matrix: Option<&mut [f64]>,
     local_vector: &mut [f64],
     element_routine: &F,
 ) -> Result<(), AssemblyError<E>>
@@ -345,20 +371,27 @@ where
     E: std::error::Error + 'static,
 {
     let n = plan.elements.element_dofs(element).len();
-    let local_matrix = &mut local_matrix[..n * n];
+    let local_matrix = match local_matrix {
+        Some(m) => {
+            let m = &mut m[..n * n];
+            m.fill(0.0);
+            m
+        }
+        None => &mut [],
+    };
     let local_vector = &mut local_vector[..n];
-    local_matrix.fill(0.0);
     local_vector.fill(0.0);
     element_routine(element, local_matrix, local_vector)
         .map_err(|source| AssemblyError { element, source })
 }
 
-/// The *copy* step: add one element's local arrays at its scatter positions.
+/// The *copy* step: add one element's local arrays at its scatter positions (the matrix
+/// only when there is one).
 #[inline]
 fn scatter_add(
     plan: &AssemblyPlan,
     element: usize,
-    local_matrix: &[f64],
+    local_matrix: Option<&[f64]>,
     local_vector: &[f64],
     mut add_matrix: impl FnMut(usize, f64),
     mut add_vector: impl FnMut(usize, f64),
@@ -366,8 +399,10 @@ fn scatter_add(
     let dofs = plan.elements.element_dofs(element);
     let positions = plan.scatter.element_positions(element);
     let n = dofs.len();
-    match plan.scatter.kind() {
-        PatternKind::SymmetricLower => {
+    let kind = plan.scatter.kind();
+    match local_matrix.map(|m| (kind, m)) {
+        None => {}
+        Some((PatternKind::SymmetricLower, local_matrix)) => {
             for a in 0..n {
                 let row = &positions[a * (a + 1) / 2..a * (a + 1) / 2 + a + 1];
                 for (b, &p) in row.iter().enumerate() {
@@ -377,7 +412,7 @@ fn scatter_add(
                 }
             }
         }
-        PatternKind::Full => {
+        Some((PatternKind::Full, local_matrix)) => {
             for (slot, &p) in positions.iter().enumerate() {
                 if p != NO_POSITION {
                     add_matrix(p as usize, local_matrix[slot]);
@@ -491,7 +526,7 @@ mod tests {
                 let mut values = vec![0.0; plan.pattern.stored_entries()];
                 let mut residual = vec![0.0; dof_count];
                 pool.install(|| {
-                    assembler.assemble(&plan, &mut values, &mut residual, local_values)
+                    assembler.assemble(&plan, Some(&mut values), &mut residual, local_values)
                 })
                 .unwrap();
                 let dense = plan.pattern.to_dense(&values);
@@ -546,7 +581,7 @@ mod tests {
         let mut values = vec![0.0; plan.pattern.stored_entries()];
         let mut residual = vec![0.0; 20];
         let err = assembler
-            .assemble(&plan, &mut values, &mut residual, |e, _, _| {
+            .assemble(&plan, Some(&mut values), &mut residual, |e, _, _| {
                 if e == 4 {
                     Err(BadElement)
                 } else {
@@ -560,7 +595,7 @@ mod tests {
         ));
         let mut short = vec![0.0; 3];
         let err = assembler
-            .assemble(&plan, &mut values, &mut short, |_, _, _| {
+            .assemble(&plan, Some(&mut values), &mut short, |_, _, _| {
                 Ok::<(), BadElement>(())
             })
             .unwrap_err();

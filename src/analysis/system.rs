@@ -16,8 +16,8 @@ use crate::element::dashpot;
 use crate::element::facet::{self, FacetShape};
 use crate::element::spring::{self, SpringKind};
 use crate::element::{
-    registry, Element, ElementError, ElementInput, ElementOutput, Kinematics, PointResult,
-    MAX_ELEMENT_NODES,
+    registry, Element, ElementError, ElementInput, ElementOutput, ElementRequest, Kinematics,
+    PointResult, MAX_ELEMENT_NODES,
 };
 use crate::material::{self, Material};
 use crate::model::element_type::Family;
@@ -25,6 +25,7 @@ use crate::model::faces::{self, FaceId};
 use crate::model::mesh::ElemIx;
 use crate::model::section::SectionKind;
 use crate::model::Model;
+use rayon::prelude::*;
 use std::cell::RefCell;
 
 /// One element of the system.
@@ -185,6 +186,47 @@ pub struct Evaluation {
 
 thread_local! {
     static SCRATCH: RefCell<ElementOutput> = RefCell::new(ElementOutput::default());
+}
+
+/// One element's nodal arrays: reference coordinates and the displacements at the start and
+/// end of the increment, gathered from the global arrays.
+struct NodalValues {
+    reference: [[f64; 3]; MAX_ELEMENT_NODES],
+    displacement_start: [[f64; 3]; MAX_ELEMENT_NODES],
+    displacement: [[f64; 3]; MAX_ELEMENT_NODES],
+}
+
+impl NodalValues {
+    fn gather(
+        mesh: &crate::model::mesh::Mesh,
+        nodes: &[u32],
+        u_start: &[[f64; 3]],
+        u: &[[f64; 3]],
+    ) -> Self {
+        let mut values = Self {
+            reference: [[0.0; 3]; MAX_ELEMENT_NODES],
+            displacement_start: [[0.0; 3]; MAX_ELEMENT_NODES],
+            displacement: [[0.0; 3]; MAX_ELEMENT_NODES],
+        };
+        for (a, &node) in nodes.iter().enumerate() {
+            values.reference[a] = mesh.nodes.coords[node as usize];
+            values.displacement[a] = u[node as usize];
+            values.displacement_start[a] = u_start[node as usize];
+        }
+        values
+    }
+
+    /// The element input of the first `n` nodes.
+    fn input(&self, n: usize, dt: f64, time: f64, kinematics: Kinematics) -> ElementInput<'_> {
+        ElementInput {
+            reference: &self.reference[..n],
+            displacement_start: &self.displacement_start[..n],
+            displacement: &self.displacement[..n],
+            dt,
+            time,
+            kinematics,
+        }
+    }
 }
 
 /// Shared mutable access to disjoint ranges of a slice from the parallel element loop.
@@ -725,14 +767,7 @@ impl<'m> System<'m> {
         let contact_local = self.contact.as_ref().map_or(&no_contact, |c| &c.local);
         let unsymmetric = self.plan.pattern.kind() == PatternKind::Full;
         let include_load_stiffness = self.symmetric_load_stiffness || unsymmetric;
-        let mut dummy = Vec::new();
-        let matrix = match matrix {
-            Some(m) => m,
-            None => {
-                dummy.resize(self.plan.pattern.stored_entries(), 0.0);
-                &mut dummy[..]
-            }
-        };
+        let mut matrix = matrix;
         let state = Disjoint::new(&mut self.state);
         let artificial = Disjoint::new(&mut self.artificial_energy);
         let mut no_points = Vec::new();
@@ -854,22 +889,9 @@ impl<'m> System<'m> {
             };
             let nodes = mesh.elements.nodes(instance.element);
             let n = nodes.len();
-            let mut x0 = [[0.0; 3]; MAX_ELEMENT_NODES];
-            let mut ue = [[0.0; 3]; MAX_ELEMENT_NODES];
-            let mut ue0 = [[0.0; 3]; MAX_ELEMENT_NODES];
-            for (a, &node) in nodes.iter().enumerate() {
-                x0[a] = mesh.nodes.coords[node as usize];
-                ue[a] = u[node as usize];
-                ue0[a] = u_start[node as usize];
-            }
-            let input = ElementInput {
-                reference: &x0[..n],
-                displacement_start: &ue0[..n],
-                displacement: &ue[..n],
-                dt,
-                time,
-                kinematics,
-            };
+            let nodal = NodalValues::gather(mesh, nodes, u_start, u);
+            let (x0, ue) = (&nodal.reference, &nodal.displacement);
+            let input = nodal.input(n, dt, time, kinematics);
             let material = &*materials[instance.material];
             let state_size =
                 material.state_layout().size() * instance.formulation.integration_points();
@@ -881,16 +903,13 @@ impl<'m> System<'m> {
             let beta = rates.map_or(0.0, |_| rayleigh[instance.material].1);
             SCRATCH.with(|scratch| {
                 let out = &mut *scratch.borrow_mut();
+                let request = ElementRequest {
+                    stiffness: with_stiffness || beta > 0.0,
+                    point_results: want_points,
+                };
                 instance
                     .formulation
-                    .compute(
-                        &input,
-                        material,
-                        start,
-                        end,
-                        with_stiffness || beta > 0.0,
-                        out,
-                    )
+                    .evaluate(&input, material, start, end, request, out)
                     .map_err(|error| ElementRoutineError(instance.element, error))?;
                 local_vector.copy_from_slice(&out.force);
                 if let (Some(rates), true) = (rates, beta > 0.0) {
@@ -1005,7 +1024,7 @@ impl<'m> System<'m> {
         };
         let result = self.assembler.assemble(
             &self.plan,
-            matrix,
+            matrix.as_deref_mut(),
             residual,
             |index, local_matrix, local_vector| -> Result<(), ElementRoutineError> {
                 let Some((original, transform)) = transforms.get(&index) else {
@@ -1061,7 +1080,7 @@ impl<'m> System<'m> {
                 residual[dof] += f;
                 self.damping_force[dof] += f;
             }
-            if with_stiffness {
+            if let Some(matrix) = matrix {
                 damping.add_to(&self.plan.pattern, matrix, rates.velocity_factor);
             }
         }
@@ -1079,6 +1098,60 @@ impl<'m> System<'m> {
                 },
             }),
         }
+    }
+
+    /// The integration-point results (Cauchy stress, logarithmic strain, SENER, creep energy)
+    /// of every continuum element at `u`, into `points` (length `point_count`): the output of
+    /// a converged iterate, whose force assemblies ([`System::assemble`] without points) left
+    /// them out. The material update runs again from the same start state, so `state` and
+    /// the artificial energies get the values the last assembly at `u` gave them.
+    pub fn point_results(
+        &mut self,
+        u_start: &[[f64; 3]],
+        u: &[[f64; 3]],
+        dt: f64,
+        time: f64,
+        kinematics: Kinematics,
+        points: &mut [PointResult],
+    ) -> Result<(), ElementFailure> {
+        let mesh = &self.model.mesh;
+        let materials = &self.materials;
+        let state_start = &self.state_start;
+        let state = Disjoint::new(&mut self.state);
+        let targets = Disjoint::new(points);
+        let request = ElementRequest {
+            stiffness: false,
+            point_results: true,
+        };
+        self.elements
+            .par_iter()
+            .zip(self.artificial_energy.par_iter_mut())
+            .try_for_each(|(instance, artificial)| {
+                let nodes = mesh.elements.nodes(instance.element);
+                let nodal = NodalValues::gather(mesh, nodes, u_start, u);
+                let input = nodal.input(nodes.len(), dt, time, kinematics);
+                let material = &*materials[instance.material];
+                let size =
+                    material.state_layout().size() * instance.formulation.integration_points();
+                let start = &state_start[instance.state_offset..instance.state_offset + size];
+                // SAFETY: the element's own state range.
+                let end = unsafe { state.range(instance.state_offset, size) };
+                SCRATCH.with(|scratch| {
+                    let out = &mut *scratch.borrow_mut();
+                    instance
+                        .formulation
+                        .evaluate(&input, material, start, end, request, out)
+                        .map_err(|error| ElementFailure {
+                            element: instance.element,
+                            error,
+                        })?;
+                    // SAFETY: the element's own point range.
+                    let target = unsafe { targets.range(instance.point_offset, out.points.len()) };
+                    target.copy_from_slice(&out.points);
+                    *artificial = out.artificial_energy;
+                    Ok(())
+                })
+            })
     }
 
     /// ∫ N_a dV per node of every element, summed into `out` (length node_count), optionally

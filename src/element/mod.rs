@@ -73,6 +73,17 @@ pub struct PointResult {
     pub volume: f64,
 }
 
+/// What an element evaluation computes besides the internal force.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct ElementRequest {
+    /// The tangent stiffness ∂force/∂u.
+    pub stiffness: bool,
+    /// The [`PointResult`]s (Cauchy stress, logarithmic strain by an eigen-decomposition,
+    /// SENER, creep energy). Newton iterations need only the force and tangent; the output
+    /// values are computed once, for the converged iterate.
+    pub point_results: bool,
+}
+
 /// What an element returns. Buffers are reused between calls; [`Element::compute`] sizes
 /// and overwrites them.
 #[derive(Clone, Debug, Default)]
@@ -114,9 +125,24 @@ pub trait Element: Send + Sync + std::fmt::Debug {
     fn node_count(&self) -> usize;
     fn integration_points(&self) -> usize;
 
-    /// Internal force, tangent (if `with_stiffness`) and point results at the end of the
-    /// increment. `state_start` (read) and `state` (written) hold the material state of the
-    /// integration points one after the other, `material.state_layout().size()` values each.
+    /// Internal force, and what `request` asks for besides (tangent, point results), at the
+    /// end of the increment. `state_start` (read) and `state` (written) hold the material
+    /// state of the integration points one after the other,
+    /// `material.state_layout().size()` values each. Without point results `out.points` is
+    /// left empty; the force, tangent, material state and artificial energy do not depend
+    /// on the request's `point_results`.
+    fn evaluate(
+        &self,
+        input: &ElementInput<'_>,
+        material: &dyn Material,
+        state_start: &[f64],
+        state: &mut [f64],
+        request: ElementRequest,
+        out: &mut ElementOutput,
+    ) -> Result<(), ElementError>;
+
+    /// [`Element::evaluate`] with the point results: internal force, tangent (if
+    /// `with_stiffness`) and the output-database values of every integration point.
     fn compute(
         &self,
         input: &ElementInput<'_>,
@@ -125,7 +151,13 @@ pub trait Element: Send + Sync + std::fmt::Debug {
         state: &mut [f64],
         with_stiffness: bool,
         out: &mut ElementOutput,
-    ) -> Result<(), ElementError>;
+    ) -> Result<(), ElementError> {
+        let request = ElementRequest {
+            stiffness: with_stiffness,
+            point_results: true,
+        };
+        self.evaluate(input, material, state_start, state, request, out)
+    }
 
     /// ∫ N_a dV over the reference element, per node: the consistent weights of a uniform
     /// body force (GRAV) and the row-sum lumped mass per unit density.

@@ -87,7 +87,9 @@ use super::solid::{
     cofactor, displacement_gradient, hooke_response, small_strain_stretch, symmetric_function,
     voigt,
 };
-use super::{Element, ElementError, ElementInput, ElementOutput, Kinematics, PointResult};
+use super::{
+    Element, ElementError, ElementInput, ElementOutput, ElementRequest, Kinematics, PointResult,
+};
 use crate::material::kinematics::VOIGT;
 use crate::material::{Material, MaterialInput, MaterialResponse, Outcome, TangentRequest};
 use nalgebra::{Matrix3, Matrix6, Vector3, Vector6};
@@ -258,15 +260,16 @@ impl Element for ReducedHex {
         1
     }
 
-    fn compute(
+    fn evaluate(
         &self,
         input: &ElementInput<'_>,
         material: &dyn Material,
         state_start: &[f64],
         state: &mut [f64],
-        with_stiffness: bool,
+        request: ElementRequest,
         out: &mut ElementOutput,
     ) -> Result<(), ElementError> {
+        let with_stiffness = request.stiffness;
         let geometry = self.geometry(input.reference)?;
         let finite = input.kinematics == Kinematics::Finite;
         let volume = geometry.volume;
@@ -302,7 +305,7 @@ impl Element for ReducedHex {
                 if !(det > 0.0 && det.is_finite()) {
                     return Err(ElementError::Inverted { point: 1, det });
                 }
-                let request = if with_stiffness {
+                let tangent_request = if with_stiffness {
                     TangentRequest::Consistent
                 } else {
                     TangentRequest::None
@@ -314,7 +317,13 @@ impl Element for ReducedHex {
                     dt: input.dt,
                     time: input.time,
                 };
-                match material.update(&material_input, state_start, state, request, &mut response) {
+                match material.update(
+                    &material_input,
+                    state_start,
+                    state,
+                    tangent_request,
+                    &mut response,
+                ) {
                     Outcome::Converged => {}
                     Outcome::Unreliable { reason } => out.unreliable = Some(reason),
                     Outcome::Failed { reason } => {
@@ -419,7 +428,10 @@ impl Element for ReducedHex {
             out.artificial_energy = energy;
         }
 
-        // Output at the centroid.
+        // Output at the centroid, when asked for.
+        if !request.point_results {
+            return Ok(());
+        }
         let (cauchy, log_strain) = if finite {
             let cauchy = f * stress * f.transpose() / jacobian;
             (

@@ -39,8 +39,8 @@
 use super::quadrature::Rule;
 use super::shape::Shape;
 use super::{
-    Element, ElementError, ElementInput, ElementOutput, Kinematics, PointResult, MAX_ELEMENT_NODES,
-    MAX_INTEGRATION_POINTS,
+    Element, ElementError, ElementInput, ElementOutput, ElementRequest, Kinematics, PointResult,
+    MAX_ELEMENT_NODES, MAX_INTEGRATION_POINTS,
 };
 use crate::material::kinematics::{volumetric_tangent, VOIGT};
 use crate::material::{Material, MaterialInput, MaterialResponse, Outcome, TangentRequest};
@@ -122,11 +122,20 @@ impl Continuum {
     }
 
     fn geometry(&self, reference: &[[f64; 3]]) -> Result<Geometry, ElementError> {
+        let mut geometry = Geometry::zeroed();
+        self.fill_geometry(reference, &mut geometry)?;
+        Ok(geometry)
+    }
+
+    /// [`Continuum::geometry`] into a buffer that is reused: the arrays are sized for the
+    /// largest element (13 kB), so zeroing and moving a fresh one costs a C3D8 as much as
+    /// its geometry.
+    fn fill_geometry(
+        &self,
+        reference: &[[f64; 3]],
+        geometry: &mut Geometry,
+    ) -> Result<(), ElementError> {
         let n = self.shape.node_count();
-        let mut geometry = Geometry {
-            gradients: [[0.0; 3]; MAX_ELEMENT_NODES * MAX_INTEGRATION_POINTS],
-            volumes: [0.0; MAX_INTEGRATION_POINTS],
-        };
         for (q, natural) in self.natural_gradients.iter().enumerate() {
             // J₀[i][k] = ∂X_i/∂ξ_k
             let mut jacobian = Matrix3::<f64>::zeros();
@@ -151,7 +160,44 @@ impl Continuum {
             }
             geometry.volumes[q] = self.weights[q] * det;
         }
-        Ok(geometry)
+        Ok(())
+    }
+}
+
+impl Geometry {
+    fn zeroed() -> Self {
+        Geometry {
+            gradients: [[0.0; 3]; MAX_ELEMENT_NODES * MAX_INTEGRATION_POINTS],
+            volumes: [0.0; MAX_INTEGRATION_POINTS],
+        }
+    }
+}
+
+/// Buffers of [`Element::evaluate`] kept per thread between calls: the reference geometry
+/// and the material responses of the points (about 0.5 kB each).
+struct EvaluationScratch {
+    geometry: Geometry,
+    evaluations: Vec<PointEvaluation>,
+}
+
+thread_local! {
+    static EVALUATION_SCRATCH: std::cell::Cell<Option<Box<EvaluationScratch>>> =
+        const { std::cell::Cell::new(None) };
+}
+
+impl EvaluationScratch {
+    /// This thread's buffers (new ones when an evaluation that failed did not give them back).
+    fn take() -> Box<Self> {
+        EVALUATION_SCRATCH.take().unwrap_or_else(|| {
+            Box::new(EvaluationScratch {
+                geometry: Geometry::zeroed(),
+                evaluations: Vec::with_capacity(MAX_INTEGRATION_POINTS),
+            })
+        })
+    }
+
+    fn give_back(self: Box<Self>) {
+        EVALUATION_SCRATCH.set(Some(self));
     }
 }
 
@@ -256,20 +302,27 @@ impl Element for Continuum {
         self.weights.len()
     }
 
-    fn compute(
+    fn evaluate(
         &self,
         input: &ElementInput<'_>,
         material: &dyn Material,
         state_start: &[f64],
         state: &mut [f64],
-        with_stiffness: bool,
+        request: ElementRequest,
         out: &mut ElementOutput,
     ) -> Result<(), ElementError> {
+        let with_stiffness = request.stiffness;
         let n = self.shape.node_count();
         let ndof = 3 * n;
         let points = self.weights.len();
         let state_size = material.state_layout().size();
-        let geometry = self.geometry(input.reference)?;
+        let mut scratch = EvaluationScratch::take();
+        let EvaluationScratch {
+            geometry,
+            evaluations,
+        } = &mut *scratch;
+        self.fill_geometry(input.reference, geometry)?;
+        let geometry = &*geometry;
         let finite = input.kinematics == Kinematics::Finite;
 
         out.force.clear();
@@ -284,12 +337,12 @@ impl Element for Continuum {
         out.artificial_energy = 0.0;
 
         // Pass 1: kinematics and material at every point.
-        let request = if with_stiffness {
+        let tangent_request = if with_stiffness {
             TangentRequest::Consistent
         } else {
             TangentRequest::None
         };
-        let mut evaluations: Vec<PointEvaluation> = Vec::with_capacity(points);
+        evaluations.clear();
         let mut current_volume = 0.0;
         let mut reference_volume = 0.0;
         for q in 0..points {
@@ -301,16 +354,14 @@ impl Element for Continuum {
             } else {
                 (small_strain_stretch(&h), small_strain_stretch(&h0))
             };
-            let mut response = MaterialResponse::default();
             if let (false, Some((lambda, mu))) = (finite, material.lame_constants()) {
                 // Hooke's law in the small strain: no stretch, no determinant to check.
-                response = hooke_response(lambda, mu, &h, with_stiffness);
                 reference_volume += geometry.volumes[q];
                 current_volume += geometry.volumes[q];
                 evaluations.push(PointEvaluation {
                     deformation: Matrix3::identity(),
                     jacobian: 1.0,
-                    response,
+                    response: hooke_response(lambda, mu, &h, with_stiffness),
                 });
                 continue;
             }
@@ -325,12 +376,19 @@ impl Element for Continuum {
                 time: input.time,
             };
             let range = q * state_size..(q + 1) * state_size;
+            // The response is written in place (a move of it costs as much as its update).
+            evaluations.push(PointEvaluation {
+                deformation: if finite { f } else { Matrix3::identity() },
+                jacobian: det,
+                response: MaterialResponse::default(),
+            });
+            let response = &mut evaluations[q].response;
             match material.update(
                 &material_input,
                 &state_start[range.clone()],
                 &mut state[range],
-                request,
-                &mut response,
+                tangent_request,
+                response,
             ) {
                 Outcome::Converged => {}
                 Outcome::Unreliable { reason } => out.unreliable = Some(reason),
@@ -344,11 +402,6 @@ impl Element for Continuum {
             out.dt_factor = out.dt_factor.min(response.dt_factor);
             current_volume += det * geometry.volumes[q];
             reference_volume += geometry.volumes[q];
-            evaluations.push(PointEvaluation {
-                deformation: if finite { f } else { Matrix3::identity() },
-                jacobian: det,
-                response,
-            });
         }
 
         // The element's mean volumetric response, when the treatment and the law allow it.
@@ -368,24 +421,16 @@ impl Element for Continuum {
             let dv = geometry.volumes[q];
             let response = &eval.response;
             let c = response.right_cauchy_green;
-            let (stress, tangent, energy) = match mean {
+            let (stress, tangent) = match mean {
                 Some((_, u_mean)) => {
                     let c_inv = c.try_inverse().unwrap_or_else(Matrix3::identity);
                     let stress = response.stress_iso + c_inv * (eval.jacobian * u_mean.du_dj);
                     let tangent = response
                         .tangent_iso
                         .map(|t| t + volumetric_tangent(&c, eval.jacobian, u_mean.du_dj, 0.0));
-                    let pointwise_volumetric = material
-                        .volumetric_potential(eval.jacobian)
-                        .map_or(0.0, |u| u.energy);
-                    let energy = response.energy.stored - pointwise_volumetric + u_mean.energy;
-                    (stress, tangent, energy)
+                    (stress, tangent)
                 }
-                None => (
-                    response.full_stress(),
-                    response.full_tangent(),
-                    response.energy.stored,
-                ),
+                None => (response.full_stress(), response.full_tangent()),
             };
             let f = eval.deformation;
             let stress_voigt = Vector6::from(voigt(&stress));
@@ -466,7 +511,22 @@ impl Element for Continuum {
                 }
             }
 
-            // Output at the point.
+            // Output at the point, when asked for: the logarithmic strain's
+            // eigen-decomposition costs about as much as the force itself.
+            if !request.point_results {
+                continue;
+            }
+            // SENER: the mean dilatation replaces the point's volumetric energy by the
+            // element's.
+            let energy = match mean {
+                Some((_, u_mean)) => {
+                    let pointwise_volumetric = material
+                        .volumetric_potential(eval.jacobian)
+                        .map_or(0.0, |u| u.energy);
+                    response.energy.stored - pointwise_volumetric + u_mean.energy
+                }
+                None => response.energy.stored,
+            };
             let (cauchy, log_strain) = if finite {
                 let cauchy = f * stress * f.transpose() / eval.jacobian;
                 let left = f * f.transpose();
@@ -496,6 +556,7 @@ impl Element for Continuum {
                 }
             }
         }
+        scratch.give_back();
         Ok(())
     }
 

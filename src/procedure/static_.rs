@@ -759,7 +759,9 @@ fn attempt_increment(
                 kinematics,
                 with_tangent.then_some(&mut values[..]),
                 &mut residual,
-                Some(&mut points),
+                // Force and tangent only: the point results are computed once, for the
+                // converged iterate (below).
+                None,
             )
             .map_err(|f| element_failure(system, &f))?;
         reuse.statistics.assembly_seconds += assembly_start.elapsed().as_secs_f64();
@@ -879,6 +881,16 @@ fn attempt_increment(
                 controls.converged(&norms)
             };
         if done {
+            system
+                .point_results(
+                    &u_start,
+                    &u,
+                    dt,
+                    step_start_total + t_new,
+                    kinematics,
+                    &mut points,
+                )
+                .map_err(|f| element_failure(system, &f))?;
             let damping_force = if damped {
                 system.damping_force.clone()
             } else {
