@@ -21,6 +21,10 @@ pub enum TangentRequest {
     None,
     /// The consistent (algorithmic) tangent of the update (implicit procedures).
     Consistent,
+    /// The stress of the implicit update (as for `Consistent`), without the tangent: an
+    /// iteration that reuses an earlier tangent (the material-point driver's modified
+    /// Newton). Laws with internal state integrate as for `Consistent`, not `None`.
+    StressOnly,
 }
 
 /// Kinematics of one increment at one material point.

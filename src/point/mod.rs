@@ -161,8 +161,9 @@ pub fn drive_into(
             if ok {
                 break;
             }
-            // Back to the start of the increment.
+            // Back to the start of the increment, with a fresh tangent.
             (ws.x, ws.x_previous, ws.dt_previous, ws.f_start) = saved;
+            ws.jacobian = None;
             ws.s0.copy_from_slice(&committed[..]);
         }
         let converged = result.map_err(|e| DriveError {

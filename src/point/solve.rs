@@ -17,6 +17,15 @@
 //! 1e-15 of the unknowns (round-off limited residual of a stiff bulk modulus). Steps that
 //! make the material fail, a free stretch non-positive or the residual grow are halved
 //! (backtracking, at most 30 times).
+//!
+//! Modified Newton: the Jacobian is kept from the last evaluation that computed the
+//! material tangent (also across increments), and the iterations in between ask the
+//! material for its stress only ([`TangentRequest::StressOnly`]). A step with the kept
+//! Jacobian is taken when it shrinks the residual at least to [`CONTRACTION`] of what it
+//! was; otherwise the tangent is recomputed at the current unknowns and the iteration is
+//! full Newton. The converged state is the same (same equations, same tolerance); what
+//! changes is the cost: the tangent of `*HYSTERESIS` is 12 more local creep solves (central
+//! differences), so a kept tangent makes an increment several times cheaper.
 
 use nalgebra::{Matrix3, Matrix4, Vector4};
 
@@ -36,6 +45,9 @@ const TOLERANCE: f64 = 1e-12;
 const STEP_TOLERANCE: f64 = 1e-15;
 /// Halvings of a Newton step.
 const BACKTRACKS: usize = 30;
+/// Largest ratio |r_new| / |r| for a step with a kept Jacobian to count as converging:
+/// above it the tangent is recomputed.
+const CONTRACTION: f64 = 0.25;
 
 #[derive(Clone, Copy, Debug, PartialEq)]
 enum Unknown {
@@ -239,6 +251,8 @@ pub(crate) struct Workspace {
     pub x: Vector4<f64>,
     pub x_previous: Vector4<f64>,
     pub dt_previous: f64,
+    /// The Jacobian of the last evaluation with the material tangent (modified Newton).
+    pub jacobian: Option<Matrix4<f64>>,
 }
 
 impl Workspace {
@@ -256,6 +270,7 @@ impl Workspace {
             x,
             x_previous: x,
             dt_previous: 0.0,
+            jacobian: None,
         }
     }
 }
@@ -269,7 +284,7 @@ pub(crate) struct Converged {
     pub iterations: usize,
 }
 
-/// Residuals, stress and (optionally) the Jacobian at unknowns `x`.
+/// Residuals, stress and (with the tangent) the Jacobian at unknowns `x`.
 struct Evaluation {
     residual: Vector4<f64>,
     jacobian: Matrix4<f64>,
@@ -308,6 +323,7 @@ fn evaluate(
     x: &Vector4<f64>,
     dt: f64,
     time: f64,
+    request: TangentRequest,
 ) -> Result<Evaluation, String> {
     let f = setup.gradient(base, x);
     let j = f.determinant();
@@ -320,13 +336,7 @@ fn evaluate(
         dt,
         time,
     };
-    let outcome = material.update(
-        &input,
-        &ws.s0,
-        &mut ws.s1,
-        TangentRequest::Consistent,
-        &mut ws.response,
-    );
+    let outcome = material.update(&input, &ws.s0, &mut ws.s1, request, &mut ws.response);
     match outcome {
         Outcome::Converged => {}
         Outcome::Unreliable { reason } | Outcome::Failed { reason } => return Err(reason),
@@ -337,16 +347,16 @@ fn evaluate(
     };
     let q_index = (0..setup.count).find(|&k| setup.unknowns[k] == Unknown::Pressure);
     let q = q_index.map_or(0.0, |k| x[k]);
+    let with_tangent = request == TangentRequest::Consistent;
     let (pk2, tangent) = if setup.incompressible {
-        (
-            r.stress_iso + c_inv * q,
-            r.tangent_iso.ok_or("the material gave no tangent")?,
-        )
+        (r.stress_iso + c_inv * q, r.tangent_iso)
     } else {
-        (
-            r.full_stress(),
-            r.full_tangent().ok_or("the material gave no tangent")?,
-        )
+        (r.full_stress(), r.full_tangent())
+    };
+    let tangent = match tangent {
+        Some(t) => t,
+        None if with_tangent => return Err("the material gave no tangent".into()),
+        None => nalgebra::Matrix6::zeros(),
     };
     let nominal = f * pk2;
     let scale = nominal
@@ -366,6 +376,14 @@ fn evaluate(
         if setup.series > 0.0 && setup.driven_equation[e] {
             residual[e] += setup.series * x[e];
         }
+    }
+    if !with_tangent {
+        return Ok(Evaluation {
+            residual,
+            jacobian,
+            pk2,
+            scale,
+        });
     }
     for (k, unknown) in setup.unknowns[..setup.count].iter().enumerate() {
         let (d_nominal, d_j) = match unknown {
@@ -428,20 +446,39 @@ pub(crate) fn increment(
         }
     }
     let fail = |reason: String| IncrementFailure { reason };
-    let mut eval = match evaluate(material, setup, ws, &base, &targets, &x, dt, time) {
+    let at = |ws: &mut Workspace, x: &Vector4<f64>, request| {
+        evaluate(material, setup, ws, &base, &targets, x, dt, time, request)
+    };
+    // The kept Jacobian (of an earlier tangent), if any: then the predictor is evaluated
+    // for its stress only.
+    let mut kept = ws.jacobian;
+    let first = if kept.is_some() {
+        TangentRequest::StressOnly
+    } else {
+        TangentRequest::Consistent
+    };
+    let mut eval = match at(ws, &x, first) {
         Ok(e) => e,
         Err(_) => {
             // The extrapolation went too far: restart from the last converged state.
             x = ws.x;
-            evaluate(material, setup, ws, &base, &targets, &x, dt, time).map_err(fail)?
+            at(ws, &x, first).map_err(fail)?
         }
     };
+    let mut jacobian = kept.unwrap_or(eval.jacobian);
     for iteration in 0..ITERATIONS {
         let norm = eval.residual.amax();
         if norm <= TOLERANCE * eval.scale {
+            ws.jacobian = Some(jacobian);
             return Ok(finish(setup, ws, &base, x, eval.pk2, iteration, dt));
         }
-        let Some(step) = eval.jacobian.lu().solve(&eval.residual) else {
+        let Some(step) = jacobian.lu().solve(&eval.residual) else {
+            if kept.take().is_some() {
+                // A kept Jacobian went singular: the tangent at the current unknowns.
+                eval = at(ws, &x, TangentRequest::Consistent).map_err(fail)?;
+                jacobian = eval.jacobian;
+                continue;
+            }
             return Err(fail(format!(
                 "the free components have no stiffness (singular Jacobian) at t = {}",
                 time
@@ -451,6 +488,32 @@ pub(crate) fn increment(
             return Err(fail("the Newton step is not finite".into()));
         }
         let size = (0..n).map(|k| x[k].abs().max(1.0)).fold(0.0f64, f64::max);
+        if kept.is_some() {
+            // Modified Newton: the full step with the kept Jacobian, taken if it contracts.
+            let trial = x - step;
+            let positive = (0..n).all(|k| match setup.unknowns[k] {
+                Unknown::Gradient(g) if g[(0, 2)] != 1.0 => trial[k] > 0.0,
+                _ => true,
+            });
+            if positive {
+                if let Ok(e) = at(ws, &trial, TangentRequest::StressOnly) {
+                    if e.residual.amax() <= CONTRACTION * norm {
+                        x = trial;
+                        eval = e;
+                        if step.amax() <= STEP_TOLERANCE * size {
+                            ws.jacobian = Some(jacobian);
+                            return Ok(finish(setup, ws, &base, x, eval.pk2, iteration + 1, dt));
+                        }
+                        continue;
+                    }
+                }
+            }
+            // It does not: the tangent at the current unknowns, then full Newton.
+            kept = None;
+            eval = at(ws, &x, TangentRequest::Consistent).map_err(fail)?;
+            jacobian = eval.jacobian;
+            continue;
+        }
         let mut length = 1.0;
         let mut accepted = None;
         let mut last_error = String::new();
@@ -461,7 +524,7 @@ pub(crate) fn increment(
                 _ => true,
             });
             if positive {
-                match evaluate(material, setup, ws, &base, &targets, &trial, dt, time) {
+                match at(ws, &trial, TangentRequest::StressOnly) {
                     Ok(e) if e.residual.amax() < norm || step.amax() * length <= 1e-10 * size => {
                         accepted = Some((trial, e));
                         break;
@@ -484,7 +547,10 @@ pub(crate) fn increment(
         };
         x = trial;
         eval = e;
+        // The next iterations keep this Jacobian while it contracts.
+        kept = Some(jacobian);
         if step.amax() * length <= STEP_TOLERANCE * size {
+            ws.jacobian = Some(jacobian);
             return Ok(finish(setup, ws, &base, x, eval.pk2, iteration + 1, dt));
         }
     }
