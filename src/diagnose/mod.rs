@@ -225,9 +225,46 @@ fn anchor_includes(text: &str, base: &Path) -> String {
 /// parameter name.
 type FitOutcome = Result<(calibrate::Calibration, Score, Vec<(String, f64)>), Box<Failure>>;
 
-/// How a hypothesis is calibrated: (name, deck, fitted parameters, labels) to its outcome.
+/// How a hypothesis is calibrated: (name, deck, fitted parameters, labels, stage) to its
+/// outcome.
 type Calibrator<'a> =
-    dyn Fn(&str, &Path, &[ParameterSpec], &[(String, String)]) -> FitOutcome + Sync + 'a;
+    dyn Fn(&str, &Path, &[ParameterSpec], &[(String, String)], Stage) -> FitOutcome + Sync + 'a;
+
+/// Which kind of fit a calibration is: it sets the tolerance.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Stage {
+    /// From start values that may be far from the optimum (the model as given, a
+    /// candidate's new constants, the fallback from the deck's values): to
+    /// [`AS_GIVEN_TOLERANCE`]. Far from the optimum a small relative reduction of Φ does
+    /// not mean little is left (a plateau of the log-scaled search).
+    Start,
+    /// From the optimum of a `Start` fit with the candidate's constants added
+    /// (the second stage): to [`candidate_tolerance`].
+    Refine,
+}
+
+/// Relative tolerance (on Φ and on the parameters) of the fit of the model as given. It is
+/// kept tight: every candidate is judged against this fit, and one stopped early would
+/// leave improvement that a candidate's refit of the base parameters would then claim.
+const AS_GIVEN_TOLERANCE: f64 = 1e-6;
+
+/// Relative tolerance of a candidate's second-stage fit ([`Stage::Refine`]): 1/N for N fit
+/// samples, within [10⁻⁶, 10⁻³].
+///
+/// Why this stops a candidate once its verdict cannot change: the fit stops when the
+/// actual and the predicted relative reduction of Φ = Σ r² are both below the tolerance
+/// (MINPACK's ftol test: "ftol measures the relative error desired in the sum of
+/// squares", the MINPACK-1 user guide, Moré, Garbow and Hillstrom 1980), so what further
+/// iterations could still remove is about δ Φ near the optimum, where the second stage
+/// starts. The
+/// BIC moves by N ln(1 − δ) ≈ −N δ ≤ 1 and the NRMSEs by δ/2 ≤ 0.05 %, while the verdict
+/// needs a BIC 10 lower and a held-out NRMSE 5–10 % lower (`score::decide`): the decision
+/// is the same as at full convergence unless a hypothesis sits within a tenth of a
+/// threshold. A tighter tolerance spends most of a fit's evaluations (each a full
+/// simulation of every fitted recording) on digits that do not matter.
+fn candidate_tolerance(samples: usize) -> f64 {
+    (1.0 / samples.max(1) as f64).clamp(1e-6, 1e-3)
+}
 
 /// The `*PARAMETER`s written as `<NAME>` in the data lines of `*MATERIAL` options, in deck
 /// order, each once.
@@ -425,10 +462,11 @@ pub fn diagnose(job: &Job, progress: &(dyn Fn(&str) + Sync)) -> Result<Diagnosis
     let (cases, roles, split) = split_cases(job, &originals, &work).map_err(|e| io(e, &work))?;
     // Start values come from the fitted recordings only.
     let evidence = evidence(&model, &originals[..job.recordings.len()]);
-    let run = |name: &str,
-               deck_path: &Path,
-               specs: &[ParameterSpec],
-               labels: &[(String, String)]|
+    let run_to = |name: &str,
+                  deck_path: &Path,
+                  specs: &[ParameterSpec],
+                  labels: &[(String, String)],
+                  tolerance: f64|
      -> FitOutcome {
         let out = work.join(name.replace('+', "_"));
         let _ = std::fs::create_dir_all(&out);
@@ -443,11 +481,11 @@ pub fn diagnose(job: &Job, progress: &(dyn Fn(&str) + Sync)) -> Result<Diagnosis
             increments: None,
             units: None,
             // A diagnosis compares hypotheses, it does not need the last digit of each:
-            // at most 15 (n + 1) evaluations and a relative tolerance of 1e-6, and no
-            // standard errors (the report does not use them).
+            // at most 15 (n + 1) evaluations, the tolerance given (`candidate_tolerance`),
+            // and no standard errors (the report does not use them).
             options: calibrate::fit::FitOptions {
                 patience: 15,
-                tolerance: 1e-6,
+                tolerance,
                 statistics: false,
                 ..Default::default()
             },
@@ -476,8 +514,22 @@ pub fn diagnose(job: &Job, progress: &(dyn Fn(&str) + Sync)) -> Result<Diagnosis
     // 1. The model as given.
     progress("fitting the model as given");
     let t = std::time::Instant::now();
-    let (base_cal, base_score, base_params) = run("as_given", &job.deck, &specs, &[])?;
-    let base = Hypothesis {
+    let (base_cal, base_score, base_params) =
+        run_to("as_given", &job.deck, &specs, &[], AS_GIVEN_TOLERANCE)?;
+    let refine = candidate_tolerance(base_score.n);
+    let run = |name: &str,
+               deck_path: &Path,
+               specs: &[ParameterSpec],
+               labels: &[(String, String)],
+               stage: Stage| {
+        let tolerance = match stage {
+            Stage::Start => AS_GIVEN_TOLERANCE,
+            Stage::Refine => refine,
+        };
+        run_to(name, deck_path, specs, labels, tolerance)
+    };
+    let mut base_score = base_score;
+    let mut base = Hypothesis {
         physics: "as given".into(),
         signature: String::new(),
         status: Status::Evaluated,
@@ -506,45 +558,37 @@ pub fn diagnose(job: &Job, progress: &(dyn Fn(&str) + Sync)) -> Result<Diagnosis
         .collect();
     // 2. Locate.
     progress("locating the mismatch");
-    let before = signals(&originals, &columns, &roles, &base.curves);
-    let mut regions = Vec::new();
-    for s in &before {
-        regions.extend(locate::split(s));
-    }
-    let noise = locate::pooled_noise(
-        &before
-            .iter()
-            .map(|s| s.residual.as_slice())
-            .collect::<Vec<_>>(),
-    );
-    let mismatch = if noise.white {
-        Vec::new()
-    } else {
-        locate::concentrated(&regions, 8)
+    let locate_residual = |curves: &[Curves]| {
+        let before = signals(&originals, &columns, &roles, curves);
+        let mut regions = Vec::new();
+        for s in &before {
+            regions.extend(locate::split(s));
+        }
+        let noise = locate::pooled_noise(
+            &before
+                .iter()
+                .map(|s| s.residual.as_slice())
+                .collect::<Vec<_>>(),
+        );
+        let mismatch = if noise.white {
+            Vec::new()
+        } else {
+            locate::concentrated(&regions, 8)
+        };
+        (before, regions, noise, mismatch)
     };
+    let (mut before, mut regions, mut noise, mut mismatch) = locate_residual(&base.curves);
     // 3. Explain: each candidate.
-    let target = Target {
-        deck: &deck,
-        model: &model,
-        material,
-    };
+    let target = Target::new(&deck, &model, material);
     let material_name = model.materials.list[material].name.clone();
-    // The candidates are independent fits: in parallel (each fit's cases and Jacobian
-    // columns are parallel too; rayon shares the threads).
-    use rayon::prelude::*;
-    let mut hypotheses: Vec<Hypothesis> = candidates::all()
-        .par_iter()
-        .map(|c| {
-            progress(&format!("candidate {}", c.name()));
-            let offer = c.augment(&target, &evidence);
+    // One hypothesis: its augmentation written, refitted and scored.
+    let hypothesis =
+        |name: &str, signature: &str, augmentation: Result<Vec<Augmentation>, Status>| {
+            progress(&format!("candidate {name}"));
             evaluate(
-                c.name(),
-                c.signature(),
-                match offer {
-                    Offer::Augment(a) => Ok(vec![a]),
-                    Offer::NotApplicable(r) => Err(Status::NotApplicable(r)),
-                    Offer::NotImplemented(r) => Err(Status::NotEvaluated(r)),
-                },
+                name,
+                signature,
+                augmentation,
                 &deck,
                 &job.deck,
                 &material_name,
@@ -553,7 +597,26 @@ pub fn diagnose(job: &Job, progress: &(dyn Fn(&str) + Sync)) -> Result<Diagnosis
                 &base.params,
                 &run,
             )
+        };
+    // The offers first, in registry order (each takes its element labels from the
+    // target's one allocator, so that the labels do not depend on thread timing), then
+    // the independent fits in parallel (each fit's cases and Jacobian columns are
+    // parallel too; rayon shares the threads).
+    use rayon::prelude::*;
+    let offers: Vec<_> = candidates::all()
+        .into_iter()
+        .map(|c| {
+            let augmentation = match c.augment(&target, &evidence) {
+                Offer::Augment(a) => Ok(vec![a]),
+                Offer::NotApplicable(r) => Err(Status::NotApplicable(r)),
+                Offer::NotImplemented(r) => Err(Status::NotEvaluated(r)),
+            };
+            (c.name(), c.signature(), augmentation)
         })
+        .collect();
+    let mut hypotheses: Vec<Hypothesis> = offers
+        .into_par_iter()
+        .map(|(name, signature, augmentation)| hypothesis(name, signature, augmentation))
         .collect();
     let scores: Vec<Option<Score>> = hypotheses.iter().map(|h| h.score.clone()).collect();
     let mut decision = score::decide(&base_score, &scores, noise.sigma, noise.white);
@@ -586,28 +649,59 @@ pub fn diagnose(job: &Job, progress: &(dyn Fn(&str) + Sync)) -> Result<Diagnosis
             .par_iter()
             .map(|&(a, b)| {
                 let name = format!("{}+{}", hypotheses[a].physics, hypotheses[b].physics);
-                progress(&format!("candidate {name}"));
                 let mut aug = hypotheses[a].augmentation.clone();
                 aug.extend(hypotheses[b].augmentation.clone());
                 let signature = format!("{}; {}", hypotheses[a].signature, hypotheses[b].signature);
-                evaluate(
-                    &name,
-                    &signature,
-                    Ok(aug),
-                    &deck,
-                    &job.deck,
-                    &material_name,
-                    &work,
-                    &specs,
-                    &base.params,
-                    &run,
-                )
+                hypothesis(&name, &signature, Ok(aug))
             })
             .collect();
         if !pairs.is_empty() {
             hypotheses.extend(pairs);
             let scores: Vec<Option<Score>> = hypotheses.iter().map(|h| h.score.clone()).collect();
             decision = score::decide(&base_score, &scores, noise.sigma, noise.white);
+        }
+    }
+    // The model as given once more, from the winner's values of its parameters. When a
+    // candidate's refit reaches base values that fit better without the candidate, the
+    // first fit of the model as given had stopped in a worse minimum, and the mismatch it
+    // left is the fit's, not missing physics (none_misset: from the deck's start the fit
+    // ran m from 4 to 0.96, NRMSE 4.5 %; the compliance candidate's refit found m = 4.03
+    // with a spring that changes nothing). The better fit becomes the model as given and
+    // the verdict is decided again.
+    if let Decision::Physics { winner, .. } = decision {
+        progress("refitting the model as given from the winner's values");
+        let t = std::time::Instant::now();
+        let values: Vec<(String, f64)> = specs
+            .iter()
+            .filter(|s| matches!(s.address, calibrate::params::Address::Parameter(_)))
+            .filter_map(|s| {
+                hypotheses[winner]
+                    .params
+                    .iter()
+                    .find(|(n, _)| n.eq_ignore_ascii_case(&s.name))
+                    .map(|(n, v)| (n.clone(), *v))
+            })
+            .collect();
+        let restart = augmented_text(&deck, &[], &material_name, &values)
+            .and_then(|text| write_work_deck(&work, &job.deck, "as_given.restart", &text));
+        if let (false, Ok(path)) = (values.is_empty(), restart) {
+            if let Ok((cal, score, params)) =
+                run_to("as_given.restart", &path, &specs, &[], AS_GIVEN_TOLERANCE)
+            {
+                if score.bic < base_score.bic {
+                    base.params = params;
+                    base.score = Some(score.clone());
+                    base.deck = Some(cal.deck.clone());
+                    base.curves = cal.result.curves.clone();
+                    base.seconds += t.elapsed().as_secs_f64();
+                    base.summary.push_str(" (from the values of the best candidate's fit: a better minimum than from the deck's values)");
+                    base_score = score;
+                    (before, regions, noise, mismatch) = locate_residual(&base.curves);
+                    let scores: Vec<Option<Score>> =
+                        hypotheses.iter().map(|h| h.score.clone()).collect();
+                    decision = score::decide(&base_score, &scores, noise.sigma, noise.white);
+                }
+            }
         }
     }
     // 4. Show.
@@ -730,20 +824,7 @@ fn evaluate(
         .join("; ");
     h.augmentation = augs.clone();
     let augmented = |values: &[(String, f64)]| augmented_text(deck, &augs, material, values);
-    // Absolute, so that a deck given as `base.inp` (no folder) anchors its includes too.
-    let base = std::fs::canonicalize(deck_path)
-        .ok()
-        .and_then(|p| p.parent().map(Path::to_path_buf))
-        .unwrap_or_else(|| PathBuf::from("."));
-    let stem = crate::job_name(deck_path);
-    let write = |folder: &str, text: &str| -> Result<PathBuf, String> {
-        let folder = work.join(folder.replace('+', "_"));
-        let _ = std::fs::create_dir_all(&folder);
-        let path = folder.join(format!("{stem}.inp"));
-        std::fs::write(&path, anchor_includes(text, &base))
-            .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
-        Ok(path)
-    };
+    let write = |folder: &str, text: &str| write_work_deck(work, deck_path, folder, text);
     let mut new_specs = Vec::new();
     let mut labels = Vec::new();
     for a in &augs {
@@ -779,8 +860,8 @@ fn evaluate(
     // then replay the first recording's history for every recording).
     let staged_name = format!("{name}.as_given");
     let staged = |deck_a: &Path| -> FitOutcome {
-        let (first, _, _) = run(&staged_name, deck_a, &new_specs, &labels)?;
-        run(&staged_name, &first.deck, &all, &labels)
+        let (first, _, _) = run(&staged_name, deck_a, &new_specs, &labels, Stage::Start)?;
+        run(&staged_name, &first.deck, &all, &labels, Stage::Refine)
     };
     // (b) when the base's fitted values can be written in, else (a).
     let b = if as_given.is_empty() || new_specs.is_empty() {
@@ -793,7 +874,7 @@ fn evaluate(
     };
     let a = match (&b, &from_deck) {
         (Some(Ok(_)), _) => None,
-        (_, Ok(path)) => Some(run(name, path, &all, &labels)),
+        (_, Ok(path)) => Some(run(name, path, &all, &labels, Stage::Start)),
         (_, Err(e)) => Some(Err(failure(
             Diagnostic::error("tread::diagnose::augment", e.clone()),
             &deck.sources,
@@ -832,6 +913,27 @@ fn evaluate(
     }
     h.seconds = t.elapsed().as_secs_f64();
     h
+}
+
+/// Write `text` (a version of the user's deck `deck_path`) as `work/<folder>/<stem>.inp`,
+/// its relative includes made absolute.
+fn write_work_deck(
+    work: &Path,
+    deck_path: &Path,
+    folder: &str,
+    text: &str,
+) -> Result<PathBuf, String> {
+    // Absolute, so that a deck given as `base.inp` (no folder) anchors its includes too.
+    let base = std::fs::canonicalize(deck_path)
+        .ok()
+        .and_then(|p| p.parent().map(Path::to_path_buf))
+        .unwrap_or_else(|| PathBuf::from("."));
+    let folder = work.join(folder.replace('+', "_"));
+    let _ = std::fs::create_dir_all(&folder);
+    let path = folder.join(format!("{}.inp", crate::job_name(deck_path)));
+    std::fs::write(&path, anchor_includes(text, &base))
+        .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+    Ok(path)
 }
 
 /// The text of the main file of `deck` with `augs` applied (replacements, material lines

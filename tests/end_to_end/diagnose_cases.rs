@@ -157,38 +157,12 @@ fn run_cases(names: &[&str]) {
     );
 }
 
-/// The cases run by default, chosen to keep this test near 3 minutes on the loaded
-/// machine (about 90 s of CPU, one thread; docs/diagnose.md "Measured"): every synthetic
-/// candidate case under 15 s of CPU, `none` (`none_noise`), `unexplained`
-/// (`unexplained_hum`) and two real-data cases (`real_treloar`; `real_vhb4910`, 43 s,
-/// scored on its held-out relaxation records). Not here: `damping` (31 s) and `mullins`
-/// (28 s), which would add about 2.5 minutes under load, and the slow Bergström–Boyce
-/// bases `none_misset` and `real_hnbr_relaxation` (every candidate refits network B).
-const FAST: &[&str] = &[
-    "compliance",
-    "hyperelastic_order",
-    "hysteresis",
-    "none_noise",
-    "real_treloar",
-    "real_vhb4910",
-    "unexplained_hum",
-    "viscoelastic",
-];
-
-/// Requirement (issue 6, proof): each case's verdict and held-out drop (a `none` case:
-/// its held-out error within the noise level), for the fast subset.
+/// Requirement (issue 6, proof): every case gives its verdict and held-out drop (a `none`
+/// case: its held-out error within the noise level). The whole set takes about 100 s of
+/// CPU on one thread (docs/diagnose.md "Measured"; the two Bergström–Boyce bases 15 s
+/// each), so it runs by default. One line per case with its wall time:
+/// `cargo test --release --test end_to_end diagnose_cases:: -- --nocapture`.
 #[test]
-fn fast_cases_give_their_verdict() {
-    run_cases(FAST);
-}
-
-/// Requirement (issue 6, proof): every case, the slow ones included. Ignored by default
-/// because the whole set takes longer than a test should on a loaded machine (the
-/// Bergström–Boyce cases refit network B at every candidate); run it with
-/// `cargo test --release --test end_to_end diagnose_cases:: -- --ignored --nocapture` (one line per
-/// case, with its time).
-#[test]
-#[ignore = "the whole set of proof cases takes several minutes; the fast subset runs by default"]
 fn every_case_gives_its_verdict() {
     run_cases(&[]);
 }

@@ -82,6 +82,29 @@ pub struct Target<'a> {
     pub deck: &'a Deck,
     pub model: &'a Model,
     pub material: usize,
+    /// The next free element label. Labels are handed out once for every augmentation of
+    /// the deck, so that two candidates' connectors combined in a pair (damping +
+    /// compliance) never share a label.
+    next_label: std::sync::atomic::AtomicU64,
+}
+
+impl<'a> Target<'a> {
+    pub fn new(deck: &'a Deck, model: &'a Model, material: usize) -> Self {
+        let first = model
+            .mesh
+            .elements
+            .labels
+            .iter()
+            .copied()
+            .max()
+            .map_or(1, |m| m as u64 + 1);
+        Target {
+            deck,
+            model,
+            material,
+            next_label: std::sync::atomic::AtomicU64::new(first),
+        }
+    }
 }
 
 impl Target<'_> {
@@ -117,21 +140,17 @@ impl Target<'_> {
             .unwrap_or(crate::deck::source::FileId(0))
     }
 
-    /// The first element label above every label of the deck.
-    pub fn next_element_label(&self) -> u64 {
-        self.model
-            .mesh
-            .elements
-            .labels
-            .iter()
-            .copied()
-            .max()
-            .map_or(1, |m| m as u64 + 1)
+    /// `count` consecutive element labels above every label of the deck and every label
+    /// an earlier augmentation of this target took; the first of them.
+    pub fn allocate_element_labels(&self, count: usize) -> u64 {
+        self.next_label
+            .fetch_add(count as u64, std::sync::atomic::Ordering::Relaxed)
     }
     /// The model lines of a one-node connector on each of `nodes` (SPRING1 or DASHPOT1 to
     /// ground, acting in `dof`): the `*PARAMETER` `total` (start value `start`, the fitted
     /// constant) shared equally as `<per_node>` = total / n, the elements in `elset`
-    /// numbered after the deck's last, and their section keyword (`*SPRING`/`*DASHPOT`).
+    /// numbered from [`Target::allocate_element_labels`], and their section keyword
+    /// (`*SPRING`/`*DASHPOT`).
     #[allow(clippy::too_many_arguments)]
     pub fn connectors(
         &self,
@@ -152,7 +171,7 @@ impl Target<'_> {
             format!("{per_node} = {total} / {n}"),
             format!("*ELEMENT, TYPE={element}, ELSET={elset}"),
         ];
-        let first = self.next_element_label();
+        let first = self.allocate_element_labels(n);
         for (i, &node) in nodes.iter().enumerate() {
             lines.push(format!(
                 "{}, {}",
@@ -337,9 +356,10 @@ mod tests {
         }
     }
 
-    /// The augmented deck (written beside the base), read with `set`.
-    fn augmented(
-        candidate: &dyn Candidate,
+    /// The deck augmented by `candidates` together (written beside the base), read with
+    /// `set`.
+    fn augmented_by(
+        candidates: &[&dyn Candidate],
         dir: &std::path::Path,
         set: &[(&str, &str)],
     ) -> (String, crate::model::Model) {
@@ -347,16 +367,17 @@ mod tests {
         std::fs::write(&base, CUBE).unwrap();
         let (deck, model, diags) = crate::load(&base, &ReadOptions::default());
         assert!(!diags.has_errors());
-        let target = Target {
-            deck: &deck,
-            model: &model,
-            material: 0,
-        };
-        let Offer::Augment(a) = candidate.augment(&target, &evidence()) else {
-            panic!("{} not offered", candidate.name());
-        };
-        let text = crate::diagnose::augmented_text(&deck, &[a], "RUBBER", &[]).unwrap();
-        let path = dir.join(format!("{}.inp", candidate.name()));
+        let target = Target::new(&deck, &model, 0);
+        let augmentations: Vec<Augmentation> = candidates
+            .iter()
+            .map(|c| match c.augment(&target, &evidence()) {
+                Offer::Augment(a) => a,
+                _ => panic!("{} not offered", c.name()),
+            })
+            .collect();
+        let text = crate::diagnose::augmented_text(&deck, &augmentations, "RUBBER", &[]).unwrap();
+        let name: Vec<&str> = candidates.iter().map(|c| c.name()).collect();
+        let path = dir.join(format!("{}.inp", name.join("_")));
         std::fs::write(&path, &text).unwrap();
         let overrides = set
             .iter()
@@ -373,6 +394,15 @@ mod tests {
                 .collect::<Vec<_>>()
         );
         (text, model)
+    }
+
+    /// The deck augmented by one candidate.
+    fn augmented(
+        candidate: &dyn Candidate,
+        dir: &std::path::Path,
+        set: &[(&str, &str)],
+    ) -> (String, crate::model::Model) {
+        augmented_by(&[candidate], dir, set)
     }
 
     /// (time, series) of the FE run and of the point driver.
@@ -488,5 +518,35 @@ mod tests {
                 c * rate(t)
             );
         }
+    }
+
+    /// Requirement (the pair damping + compliance): both connector blocks in one deck take
+    /// distinct element labels (they were both numbered after the deck's last element, and
+    /// the pair was "not evaluated: element 2 is defined twice"); the deck runs in the FE
+    /// solver, and the point driver mirrors the spring and the dashpot together (1e-4 of
+    /// the peak force).
+    #[test]
+    fn damping_and_compliance_together_take_distinct_labels() {
+        let dir = tempfile::tempdir().unwrap();
+        let (text, model) = augmented_by(
+            &[&damping::Damping, &compliance::Compliance],
+            dir.path(),
+            &[("c_dashpot", "0.2"), ("k_series", "4.0")],
+        );
+        let labels = &model.mesh.elements.labels;
+        let mut sorted = labels.clone();
+        sorted.sort_unstable();
+        sorted.dedup();
+        assert_eq!(sorted.len(), labels.len(), "{text}");
+        // The cube, four dashpots on the top face and four springs under the bottom face.
+        assert_eq!(labels.len(), 9, "{text}");
+        let force = both(&model, dir.path(), "RF3@TOP");
+        let peak = force[0].1.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        assert!(peak > 0.1, "{peak}");
+        let fe_point = max_difference(&force[0], &force[1]);
+        assert!(
+            fe_point < 1e-4 * peak,
+            "RF3 FE/point {fe_point} (peak {peak})"
+        );
     }
 }
