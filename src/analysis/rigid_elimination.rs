@@ -103,6 +103,8 @@ struct ImplicitBody {
     rotary_rates: ([f64; 3], [f64; 3]),
     /// The last correction δq.
     correction: Vec<f64>,
+    /// G of the last residual evaluation (all six directions).
+    generalized: [f64; 6],
 }
 
 /// The bodies with free dofs of one implicit increment.
@@ -175,6 +177,7 @@ impl ImplicitBodies {
                 rotary_moment: [0.0; 3],
                 rotary_rates: ([0.0; 3], [0.0; 3]),
                 correction: Vec::new(),
+                generalized: [0.0; 6],
             });
         }
         if errors.is_empty() {
@@ -264,6 +267,7 @@ impl ImplicitBodies {
                 body.rotary_moment = mat_vec(&j, alpha);
             }
             let g = body.generalized(coords, u, residual, moments(body.body));
+            body.generalized = g;
             for &k in &body.directions {
                 let value = if k < 3 { g[k] } else { g[k] / body.size };
                 worst = worst.max(value.abs());
@@ -442,6 +446,29 @@ impl ImplicitBodies {
         Ok(Some(()))
     }
 
+    /// Scale the corrections δq (a line search along them, `procedure::static_`).
+    pub fn scale_correction(&mut self, scale: f64) {
+        for body in &mut self.bodies {
+            body.correction.iter_mut().for_each(|d| *d *= scale);
+        }
+    }
+
+    /// Σ δq · G over the bodies' free directions: δq of `along` (the same bodies, holding a
+    /// correction), G of these bodies' last residual evaluation.
+    pub fn correction_residual(&self, along: &ImplicitBodies) -> f64 {
+        self.bodies
+            .iter()
+            .zip(&along.bodies)
+            .map(|(body, a)| {
+                a.directions
+                    .iter()
+                    .zip(&a.correction)
+                    .map(|(&k, d)| d * body.generalized[k])
+                    .sum::<f64>()
+            })
+            .sum()
+    }
+
     /// Apply the corrections δq to the bodies' poses and write their nodes' exact rigid
     /// displacements into `u`.
     pub fn update(&mut self, model: &Model, u: &mut [[f64; 3]]) {
@@ -526,6 +553,24 @@ impl ImplicitBodies {
 }
 
 impl ImplicitBodies {
+    /// The bodies' own start rates of a dynamic step, made to agree with the rigid field that
+    /// [`Self::start_velocities`] and [`Self::start_accelerations`] give their nodes: ω from
+    /// the prescribed rates or the last step's, and a zero angular acceleration. The rotary
+    /// inertia's Newmark history (θ̇₀, θ̈₀ of the first increment) starts from these, so
+    /// that a spin released between steps starts from the same state in the reference
+    /// node's rotary inertia as in the tied nodes' masses; before, θ̈₀ kept the last value
+    /// of the earlier step (Newmark's estimate of a prescribed rotation's acceleration)
+    /// while the nodes started from zero.
+    pub fn record_start_rates(&self, partial: &[BodyDrives<'_>], rigid: &mut RigidBodies) {
+        for body in &self.bodies {
+            let drives = &partial[body.drive];
+            let results = &mut rigid.results[body.body];
+            results.angular_velocity =
+                std::array::from_fn(|k| drives.rate(3 + k, 0.0).unwrap_or(body.start[2][k]));
+            results.angular_acceleration = [0.0; 3];
+        }
+    }
+
     /// Start accelerations of a dynamic step: each body's nodes get the rigid field
     /// a_ref + ω × (ω × r_i), the free translations of a_ref from the resultant,
     /// m a_c = −Σ r_f (with `balance`, INITIAL=YES; else 0), a_ref = a_c − ω × (ω × r_c).

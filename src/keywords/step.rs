@@ -154,6 +154,21 @@ pub const SPECS: &[KeywordSpec] = &[
         decode: solution_technique,
     },
     KeywordSpec {
+        name: "CONTROLS",
+        placement: Placement::Step,
+        params: &[
+            param("PARAMETERS", Choice(&["FIELD", "TIME INCREMENTATION", "LINE SEARCH", "CONSTRAINTS"]), "which controls the data lines set (only LINE SEARCH is executed; the others are refused as not supported yet)"),
+            param("RESET", Flag, "back to the default controls"),
+            param("ANALYSIS", Choice(&["DISCONTINUOUS"]), "controls for severely discontinuous behaviour (not supported yet)"),
+            param("FIELD", Text, "the field of PARAMETERS=FIELD (not supported yet)"),
+        ],
+        open_params: false,
+        data: "PARAMETERS=LINE SEARCH: N_ls (blank or 0: off), s_max (1.0), s_min (1e-4), f_s (0.25), eta_ls (0.10)",
+        doc: "Solution controls of the Newton iterations, in effect until reset (Abaqus Keywords Reference, *CONTROLS). tread executes RESET and PARAMETERS=LINE SEARCH.",
+        support: Support::Model,
+        decode: controls,
+    },
+    KeywordSpec {
         name: "RESTART",
         placement: Placement::Anywhere,
         params: &[
@@ -644,6 +659,147 @@ fn solution_technique(b: &Block, cx: &mut Decoder<'_>) {
         _ => SolutionTechnique::FullNewton { origin: b.span },
     };
     cx.model.history.steps[step].solution_technique = Some(technique);
+}
+
+/// `*CONTROLS`: RESET and PARAMETERS=LINE SEARCH; the other controls are refused.
+fn controls(b: &Block, cx: &mut Decoder<'_>) {
+    let Some(step) = cx.scope.step else {
+        return;
+    };
+    let parameters = cx.param_choice(b, "PARAMETERS").map(|p| p.replace(' ', ""));
+    if b.has("ANALYSIS") {
+        not_supported(
+            cx,
+            b.span,
+            "*CONTROLS, ANALYSIS=DISCONTINUOUS",
+            "leave it out: tread uses the default time-incrementation controls; a line search (*CONTROLS, PARAMETERS=LINE SEARCH) often helps discontinuous problems",
+        );
+        return;
+    }
+    let change = match (b.has("RESET"), parameters.as_deref()) {
+        (true, Some(_)) => {
+            cx.error_at(
+                b.span,
+                "tread::deck::exclusive_parameters",
+                "*CONTROLS takes either RESET or PARAMETERS, not both",
+                "RESET and PARAMETERS given",
+                "write *CONTROLS, RESET on its own line, then *CONTROLS, PARAMETERS=... for new values",
+            );
+            return;
+        }
+        (true, None) => ControlsChange::Reset { origin: b.span },
+        (false, Some("LINESEARCH")) => match line_search_line(b, cx) {
+            Some(settings) => ControlsChange::LineSearch {
+                settings,
+                origin: b.span,
+            },
+            None => return,
+        },
+        (false, Some(other)) => {
+            let what = match other {
+                "TIMEINCREMENTATION" => "*CONTROLS, PARAMETERS=TIME INCREMENTATION",
+                "FIELD" => "*CONTROLS, PARAMETERS=FIELD",
+                _ => "*CONTROLS, PARAMETERS=CONSTRAINTS",
+            };
+            not_supported(
+                cx,
+                b.span,
+                what,
+                "leave it out: tread uses Abaqus's default convergence and time-incrementation controls (docs/static.md); only PARAMETERS=LINE SEARCH and RESET are executed",
+            );
+            return;
+        }
+        (false, None) => {
+            cx.error_at(
+                b.span,
+                "tread::deck::missing_parameter",
+                "*CONTROLS needs PARAMETERS= or RESET",
+                "neither PARAMETERS nor RESET",
+                "write *CONTROLS, PARAMETERS=LINE SEARCH with a data line, or *CONTROLS, RESET",
+            );
+            return;
+        }
+    };
+    cx.model.history.steps[step].controls.push(change);
+}
+
+/// The data line of `*CONTROLS, PARAMETERS=LINE SEARCH`: N_ls, s_max, s_min, f_s, η_ls
+/// (blank fields keep Abaqus's defaults); None after a diagnostic.
+fn line_search_line(
+    b: &Block,
+    cx: &mut Decoder<'_>,
+) -> Option<crate::solve::line_search::LineSearchSettings> {
+    let defaults = crate::solve::line_search::LineSearchSettings::default();
+    let Some(line) = b.data.first() else {
+        cx.error_at(
+            b.span,
+            "tread::deck::missing_data",
+            "*CONTROLS, PARAMETERS=LINE SEARCH needs a data line",
+            "no data line",
+            "write the maximum number of line search iterations first, e.g. `5` (Abaqus's defaults for the rest: 1.0, 1e-4, 0.25, 0.10)",
+        );
+        return None;
+    };
+    let sources = cx.sources;
+    let fields = line.fields(sources);
+    if fields.len() > 5 || b.data.len() > 1 {
+        cx.error_at(
+            line.span,
+            "tread::deck::extra_data",
+            "*CONTROLS, PARAMETERS=LINE SEARCH takes one data line of five fields",
+            "N_ls, s_max, s_min, f_s, eta_ls",
+            "remove the extra fields or lines",
+        );
+        return None;
+    }
+    let n = cx.int_or(fields.first(), "N_ls", 0);
+    let s_max = cx.real_or(fields.get(1), "s_max", defaults.s_max);
+    let s_min = cx.real_or(fields.get(2), "s_min", defaults.s_min);
+    let f_s = cx.real_or(fields.get(3), "f_s", defaults.residual_factor);
+    let eta = cx.real_or(fields.get(4), "eta_ls", defaults.scale_change);
+    let bad = |cx: &mut Decoder<'_>, k: usize, msg: &str, help: &str| {
+        let span = fields.get(k).map_or(line.span, |f| f.span);
+        cx.error_at(
+            span,
+            "tread::deck::bad_value",
+            msg.to_string(),
+            "here",
+            help,
+        );
+    };
+    if !(0..=i64::from(u32::MAX)).contains(&n) {
+        bad(
+            cx,
+            0,
+            "N_ls must be a whole number, at least 0",
+            "0 switches the line search off; 5 is Abaqus's quasi-Newton default",
+        );
+        return None;
+    }
+    if !(s_min > 0.0 && s_min <= s_max) {
+        bad(
+            cx,
+            2,
+            "the scale limits need 0 < s_min <= s_max",
+            "Abaqus's defaults are s_max = 1.0, s_min = 1e-4",
+        );
+        return None;
+    }
+    if !(f_s > 0.0 && f_s < 1.0) {
+        bad(cx, 3, "f_s must lie between 0 and 1", "the search ends when the residual along the correction has fallen to f_s of its start; Abaqus's default is 0.25");
+        return None;
+    }
+    if !(eta > 0.0 && eta < 1.0) {
+        bad(cx, 4, "eta_ls must lie between 0 and 1", "the search ends when the scale would change by less than eta_ls of itself; Abaqus's default is 0.10");
+        return None;
+    }
+    Some(crate::solve::line_search::LineSearchSettings {
+        max_iterations: n as u32,
+        s_max,
+        s_min,
+        residual_factor: f_s,
+        scale_change: eta,
+    })
 }
 
 fn restart(b: &Block, cx: &mut Decoder<'_>) {

@@ -268,6 +268,35 @@ pub enum SolutionTechnique {
     QuasiNewton { reform_kernel: u32, origin: Span },
 }
 
+/// One `*CONTROLS` of a step. Solution controls stay in effect for the rest of the analysis
+/// until reset (Abaqus Keywords Reference, *CONTROLS).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum ControlsChange {
+    /// `*CONTROLS, RESET`: back to the defaults.
+    Reset { origin: Span },
+    /// `*CONTROLS, PARAMETERS=LINE SEARCH`.
+    LineSearch {
+        settings: crate::solve::line_search::LineSearchSettings,
+        origin: Span,
+    },
+}
+
+/// The line search in effect in step `step`: the last `*CONTROLS` of that step or an earlier
+/// one (defaults: off).
+pub fn line_search_of(
+    steps: &[Step],
+    step: usize,
+) -> crate::solve::line_search::LineSearchSettings {
+    let mut settings = Default::default();
+    for change in steps[..=step].iter().flat_map(|s| &s.controls) {
+        settings = match *change {
+            ControlsChange::Reset { .. } => Default::default(),
+            ControlsChange::LineSearch { settings, .. } => settings,
+        };
+    }
+    settings
+}
+
 /// Abaqus's default of `REFORM KERNEL`.
 pub const DEFAULT_REFORM_KERNEL: u32 = 8;
 
@@ -297,6 +326,8 @@ pub struct Step {
     pub mass_scaling: Vec<MassScaling>,
     /// `*SOLUTION TECHNIQUE` of the step (full Newton without one).
     pub solution_technique: Option<SolutionTechnique>,
+    /// `*CONTROLS` of the step, in deck order.
+    pub controls: Vec<ControlsChange>,
     /// The `*STEP` line and the `*END STEP` line (None if missing).
     pub origin: Span,
     pub end: Option<Span>,

@@ -25,6 +25,7 @@ use crate::element::{Kinematics, PointResult};
 use crate::model::load::BoundaryKind;
 use crate::model::step::Incrementation;
 use crate::output::{OutputWriter, StepStatistics};
+use crate::solve::line_search::{LineSearch, LineSearchStep};
 use crate::solve::linear::{LinearSolveError, TangentSolver};
 use crate::solve::newton::{self, Controls, IterationNorms};
 use crate::solve::quasi_newton::{FactorReuse, Reform, SLOW_RATIO};
@@ -143,6 +144,9 @@ pub struct IncrementRecord {
     pub half_increment_residual: Option<f64>,
     /// Contact discontinuity work of a dynamic increment (`crate::contact`).
     pub contact_discontinuity: Option<f64>,
+    /// Extra residual evaluations of the line search and of backtracking from inverted
+    /// trial iterates ([`CorrectionSearch`]).
+    pub line_search_evaluations: u32,
 }
 
 /// Run the increments of one implicit step: `*STATIC`, or `*DYNAMIC` when `dynamics` is
@@ -190,7 +194,10 @@ pub fn run_step(
     ) {
         return Err(fail(d, stats));
     }
-    let controls = Controls::default();
+    let controls = Controls {
+        line_search: crate::model::step::line_search_of(&model.history.steps, step),
+        ..Controls::default()
+    };
     // --- Newton linear solves: full Newton, or quasi-Newton reuse of the factor ---
     let mut factor_reuse = FactorReuse {
         reform_kernel: match step_def.solution_technique {
@@ -710,6 +717,8 @@ fn attempt_increment(
     // an iterate whose status changed with a force above the residual tolerance is a severe
     // discontinuity and not accepted.
     let mut contact_status = system.contact.as_ref().map(|c| c.start_status());
+    // The last full-Newton correction, while its scale is searched ([`CorrectionSearch`]).
+    let mut search: Option<CorrectionSearch> = None;
     loop {
         // Reuse the kernel for this iteration's solve? Decided before the assembly, so that a
         // reused iteration assembles the residual only (without contact, whose evaluation is
@@ -750,18 +759,29 @@ fn attempt_increment(
             });
         }
         let assembly_start = std::time::Instant::now();
-        let evaluation = system
-            .assemble(
-                &u_start,
-                &u,
-                dt,
-                step_start_total + t_new,
-                kinematics,
-                with_tangent.then_some(&mut values[..]),
-                &mut residual,
-                Some(&mut points),
-            )
-            .map_err(|f| element_failure(system, &f))?;
+        let evaluation = match system.assemble(
+            &u_start,
+            &u,
+            dt,
+            step_start_total + t_new,
+            kinematics,
+            with_tangent.then_some(&mut values[..]),
+            &mut residual,
+            Some(&mut points),
+        ) {
+            Ok(e) => e,
+            Err(f) => {
+                // A trial iterate that inverts an element: a shorter step along the same
+                // correction, before giving the increment up.
+                if let Some(scale) = search.as_mut().and_then(|c| c.search.inverted()) {
+                    let c = search.as_ref().expect("searching");
+                    c.place(scale, model, &fixed, &targets, &mut bodies, &mut u);
+                    system.constraints.apply(&mut u);
+                    continue;
+                }
+                return Err(element_failure(system, &f));
+            }
+        };
         reuse.statistics.assembly_seconds += assembly_start.elapsed().as_secs_f64();
         if with_tangent {
             reuse.statistics.tangent_assemblies += 1;
@@ -827,6 +847,21 @@ fn attempt_increment(
         if !bodies.is_empty() {
             let body_max = bodies.residual_max(model, &u, &residual, &moments, rotary.as_ref());
             residual_max = residual_max.max(body_max);
+        }
+        if let Some(c) = search.as_mut() {
+            let g = c.directional_residual(&residual, &fixed, &bodies);
+            match c.search.evaluated(g) {
+                LineSearchStep::Accept(_) => {
+                    record.line_search_evaluations += c.search.evaluations();
+                    search = None;
+                }
+                LineSearchStep::Try(scale) => {
+                    let c = search.as_ref().expect("searching");
+                    c.place(scale, model, &fixed, &targets, &mut bodies, &mut u);
+                    system.constraints.apply(&mut u);
+                    continue;
+                }
+            }
         }
         if !residual_max.is_finite() {
             return Err(AttemptFailure::Recoverable(
@@ -1106,6 +1141,11 @@ fn attempt_increment(
                 "a rigid body's free dofs have no stiffness (nothing holds them)".into(),
             ));
         }
+        if !quasi_newton && controls.line_search.max_iterations > 0 {
+            search = Some(CorrectionSearch::new(
+                controls, &u, &rhs, &residual, &fixed, &bodies,
+            ));
+        }
         correction_max = apply_correction(system, &rhs, &fixed, &mut u)?;
         record.corrections.push(correction_max);
         // The secant pair of a kernel solve; not after carrying prescribed increments through
@@ -1124,6 +1164,82 @@ fn attempt_increment(
         system.constraints.apply(&mut u);
         iteration += 1;
     }
+}
+
+/// The scale of one full-Newton correction c from the iterate u₀
+/// ([`crate::solve::line_search`]): u(s) = u₀ + s c at the free dofs, the prescribed dofs on
+/// their targets, the rigid bodies' free directions moved by s δq. The directional residual
+/// g(s) = c · R(u(s)) + δq · G(u(s)) sums the free nodal dofs and the bodies' generalized
+/// directions.
+struct CorrectionSearch {
+    search: LineSearch,
+    /// u₀.
+    base: Vec<[f64; 3]>,
+    /// c as solved (fixed rows: the prescribed increments, placed in full).
+    correction: Vec<f64>,
+    /// The bodies at u₀ holding their δq.
+    bodies: ImplicitBodies,
+}
+
+impl CorrectionSearch {
+    fn new(
+        controls: &Controls,
+        u: &[[f64; 3]],
+        correction: &[f64],
+        residual: &[f64],
+        fixed: &[bool],
+        bodies: &ImplicitBodies,
+    ) -> CorrectionSearch {
+        let g0 = free_dot(correction, residual, fixed) + bodies.correction_residual(bodies);
+        CorrectionSearch {
+            search: LineSearch::new(controls.line_search, g0),
+            base: u.to_vec(),
+            correction: correction.to_vec(),
+            bodies: bodies.clone(),
+        }
+    }
+
+    /// g of the iterate just evaluated (`bodies` hold its generalized residual).
+    fn directional_residual(
+        &self,
+        residual: &[f64],
+        fixed: &[bool],
+        bodies: &ImplicitBodies,
+    ) -> f64 {
+        free_dot(&self.correction, residual, fixed) + bodies.correction_residual(&self.bodies)
+    }
+
+    /// Move `u` and `bodies` to u(`scale`).
+    fn place(
+        &self,
+        scale: f64,
+        model: &crate::model::Model,
+        fixed: &[bool],
+        targets: &[(usize, f64)],
+        bodies: &mut ImplicitBodies,
+        u: &mut [[f64; 3]],
+    ) {
+        u.copy_from_slice(&self.base);
+        for (dof, c) in self.correction.iter().enumerate() {
+            u[dof / 3][dof % 3] += if fixed[dof] { *c } else { scale * c };
+        }
+        for &(dof, value) in targets {
+            u[dof / 3][dof % 3] = value;
+        }
+        bodies.clone_from(&self.bodies);
+        bodies.scale_correction(scale);
+        bodies.update(model, u);
+    }
+}
+
+/// Σ a·b over the free dofs.
+fn free_dot(a: &[f64], b: &[f64], fixed: &[bool]) -> f64 {
+    a.iter()
+        .zip(b)
+        .zip(fixed)
+        .filter(|(_, &f)| !f)
+        .map(|((x, y), _)| x * y)
+        .sum()
 }
 
 /// Add the Newton correction `rhs` to `u`; its largest magnitude at free dofs, or a
@@ -1307,6 +1423,7 @@ fn start_dynamic_step(
             settings.initial_acceleration,
             &mut state.acceleration,
         );
+        bodies.record_start_rates(&loading.partial_bodies, &mut system.rigid);
     }
     state.equilibrium_residual = residual;
     state.damping_force = if damped {

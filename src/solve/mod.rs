@@ -3,6 +3,7 @@
 //! iterations with BFGS updates (`*SOLUTION TECHNIQUE, TYPE=QUASI-NEWTON`).
 
 pub mod least_squares;
+pub mod line_search;
 pub mod linear;
 pub mod newton;
 pub mod quasi_newton;

@@ -33,6 +33,8 @@ pub struct Controls {
     pub cutback_factor: f64,
     pub hard_increment_factor: f64,
     pub growth_factor: f64,
+    /// `*CONTROLS, PARAMETERS=LINE SEARCH` (off by default, as in Abaqus/Standard).
+    pub line_search: super::line_search::LineSearchSettings,
 }
 
 impl Default for Controls {
@@ -49,6 +51,7 @@ impl Default for Controls {
             cutback_factor: 0.25,
             hard_increment_factor: 0.75,
             growth_factor: 1.5,
+            line_search: Default::default(),
         }
     }
 }

@@ -24,6 +24,40 @@ pub fn run_text(
     (dir, result)
 }
 
+/// Run the deck `deck` of decks/paper/tire in a fresh directory with its mesh include
+/// `mesh.0` replaced by `mesh.1` (copied along) and the `*PARAMETER` overrides `overrides`;
+/// the run must succeed. The directory lives as long as the returned guard.
+#[allow(dead_code, reason = "only the paper-tire test modules run these decks")]
+pub fn run_paper_tire_deck(
+    deck: &str,
+    mesh: (&str, &str),
+    overrides: Vec<(String, String)>,
+) -> (tempfile::TempDir, tread::output::Odb) {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("decks/paper/tire");
+    let dir = tempfile::tempdir().unwrap();
+    let text = std::fs::read_to_string(root.join(deck)).unwrap().replace(
+        &format!("*INCLUDE, INPUT={}", mesh.0),
+        &format!("*INCLUDE, INPUT={}", mesh.1),
+    );
+    assert!(text.contains(mesh.1), "{deck} does not include {}", mesh.0);
+    let job = deck.trim_end_matches(".inp");
+    std::fs::write(dir.path().join(deck), text).unwrap();
+    std::fs::copy(root.join(mesh.1), dir.path().join(mesh.1)).unwrap();
+    let options = tread::ReadOptions { overrides };
+    let (deck, model, diags) = tread::load(&dir.path().join(deck), &options);
+    assert!(!diags.has_errors(), "{:?}", diags.sorted());
+    let run = RunOptions {
+        job: job.into(),
+        directory: dir.path().to_path_buf(),
+        progress: false,
+        command_line: vec!["test".into()],
+        convention: Default::default(),
+    };
+    let summary = ok(procedure::run(&deck, &model, &run));
+    let odb = tread::output::Odb::open(&summary.odb).unwrap();
+    (dir, odb)
+}
+
 /// The "largest residual" of every Newton iteration logged in `text` (a `JOB.msg` or one
 /// increment's block of it), in order.
 #[allow(dead_code, reason = "not every test crate checks convergence")]

@@ -10,7 +10,6 @@
 
 use tread::output::Odb;
 use tread::post::bounce::{self, BounceOptions, PeakMode};
-use tread::procedure::{self, RunOptions};
 
 const STEP_HEIGHT: f64 = 0.127;
 const LOAD_MASS: f64 = 1950.0;
@@ -49,15 +48,6 @@ const IMPLICIT_DT: f64 = 1e-3;
 /// short variant's parameters (2.4 m/s, a 0.05 s spin-up, 0.02 s of approach, 0.75 s of
 /// decay) plus `extra`.
 fn run_deck(deck: &str, mesh: (&str, &str), extra: &[(&str, &str)]) -> (tempfile::TempDir, Odb) {
-    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("decks/paper/tire");
-    let dir = tempfile::tempdir().unwrap();
-    let text = std::fs::read_to_string(root.join(deck)).unwrap().replace(
-        &format!("*INCLUDE, INPUT={}", mesh.0),
-        &format!("*INCLUDE, INPUT={}", mesh.1),
-    );
-    assert!(text.contains(mesh.1));
-    std::fs::write(dir.path().join("curb.inp"), text).unwrap();
-    std::fs::copy(root.join(mesh.1), dir.path().join(mesh.1)).unwrap();
     let set = |k: &str, v: &str| (k.to_string(), v.to_string());
     let mut overrides = vec![
         set("speed", "2.4"),
@@ -67,21 +57,7 @@ fn run_deck(deck: &str, mesh: (&str, &str), extra: &[(&str, &str)]) -> (tempfile
         set("tire_mass", &TIRE_MASS.to_string()),
     ];
     overrides.extend(extra.iter().map(|(k, v)| set(k, v)));
-    let options = tread::ReadOptions { overrides };
-    let (deck, model, diags) = tread::load(&dir.path().join("curb.inp"), &options);
-    assert!(!diags.has_errors(), "{:?}", diags.sorted());
-    let run = RunOptions {
-        job: "curb".into(),
-        directory: dir.path().to_path_buf(),
-        progress: false,
-        command_line: vec!["test".into()],
-        convention: Default::default(),
-    };
-    let summary = procedure::run(&deck, &model, &run)
-        .map_err(|f| format!("{:?}", f.diagnostics))
-        .unwrap();
-    let odb = Odb::open(&summary.odb).unwrap();
-    (dir, odb)
+    crate::common::run_paper_tire_deck(deck, mesh, overrides)
 }
 
 /// Index range of the samples with RELEASE <= t.

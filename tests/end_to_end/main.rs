@@ -18,6 +18,7 @@ mod grammar;
 mod hyperelastic_fitting;
 mod implicit_dynamics;
 mod keyword_docs;
+mod line_search;
 mod paper_tire;
 mod point_driver;
 mod post;

@@ -6,43 +6,16 @@
 //! finer mesh (decks/paper/tire/README.md).
 
 use tread::output::Odb;
-use tread::procedure::{self, RunOptions};
 
 const PRESSURE: f64 = 160.0e3;
 const AMBIENT: f64 = 101325.0;
 
 fn run_coarse() -> (tempfile::TempDir, Odb) {
-    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("decks/paper/tire");
-    let dir = tempfile::tempdir().unwrap();
-    let deck = std::fs::read_to_string(root.join("nonrolling.inp"))
-        .unwrap()
-        .replace(
-            "*INCLUDE, INPUT=tire_mesh.inp",
-            "*INCLUDE, INPUT=tire_mesh_coarse.inp",
-        );
-    std::fs::write(dir.path().join("tire.inp"), deck).unwrap();
-    std::fs::copy(
-        root.join("tire_mesh_coarse.inp"),
-        dir.path().join("tire_mesh_coarse.inp"),
+    crate::common::run_paper_tire_deck(
+        "nonrolling.inp",
+        ("tire_mesh.inp", "tire_mesh_coarse.inp"),
+        vec![("freq".into(), "5".into()), ("cycles".into(), "1".into())],
     )
-    .unwrap();
-    let options = tread::ReadOptions {
-        overrides: vec![("freq".into(), "5".into()), ("cycles".into(), "1".into())],
-    };
-    let (deck, model, diags) = tread::load(&dir.path().join("tire.inp"), &options);
-    assert!(!diags.has_errors(), "{:?}", diags.sorted());
-    let run = RunOptions {
-        job: "tire".into(),
-        directory: dir.path().to_path_buf(),
-        progress: false,
-        command_line: vec!["test".into()],
-        convention: Default::default(),
-    };
-    let summary = procedure::run(&deck, &model, &run)
-        .map_err(|f| format!("{:?}", f.diagnostics))
-        .unwrap();
-    let odb = Odb::open(&summary.odb).unwrap();
-    (dir, odb)
 }
 
 /// Requirement (what tread must do, item 2): inflation through the fluid cavity, contact
