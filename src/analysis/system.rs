@@ -974,6 +974,7 @@ impl<'m> System<'m> {
                 let request = ElementRequest {
                     stiffness: with_stiffness || beta > 0.0,
                     point_results: want_points,
+                    implicit: true,
                 };
                 instance
                     .formulation
@@ -1190,6 +1191,7 @@ impl<'m> System<'m> {
         let request = ElementRequest {
             stiffness: false,
             point_results: true,
+            implicit: true,
         };
         self.elements
             .par_iter()

@@ -82,6 +82,25 @@ pub struct ElementRequest {
     /// SENER, creep energy). Newton iterations need only the force and tangent; the output
     /// values are computed once, for the converged iterate.
     pub point_results: bool,
+    /// The material's implicit update (backward Euler for laws with internal state, as in
+    /// the Newton iterations) when no tangent is asked for: the residual-only assemblies of
+    /// implicit procedures (quasi-Newton, the half-increment residual, the point results of
+    /// the converged iterate). False: the explicit update ([`TangentRequest::None`]).
+    pub implicit: bool,
+}
+
+impl ElementRequest {
+    /// What the material is asked for.
+    pub fn tangent_request(&self) -> crate::material::TangentRequest {
+        use crate::material::TangentRequest;
+        if self.stiffness {
+            TangentRequest::Consistent
+        } else if self.implicit {
+            TangentRequest::StressOnly
+        } else {
+            TangentRequest::None
+        }
+    }
 }
 
 /// What an element returns. Buffers are reused between calls; [`Element::compute`] sizes
@@ -155,6 +174,7 @@ pub trait Element: Send + Sync + std::fmt::Debug {
         let request = ElementRequest {
             stiffness: with_stiffness,
             point_results: true,
+            implicit: with_stiffness,
         };
         self.evaluate(input, material, state_start, state, request, out)
     }

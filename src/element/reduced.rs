@@ -91,7 +91,7 @@ use super::{
     Element, ElementError, ElementInput, ElementOutput, ElementRequest, Kinematics, PointResult,
 };
 use crate::material::kinematics::VOIGT;
-use crate::material::{Material, MaterialInput, MaterialResponse, Outcome, TangentRequest};
+use crate::material::{Material, MaterialInput, MaterialResponse, Outcome};
 use nalgebra::{Matrix3, Matrix6, Vector3, Vector6};
 
 /// Abaqus's default hourglass scale factor r_F for the displacement degrees of freedom of
@@ -305,11 +305,7 @@ impl Element for ReducedHex {
                 if !(det > 0.0 && det.is_finite()) {
                     return Err(ElementError::Inverted { point: 1, det });
                 }
-                let tangent_request = if with_stiffness {
-                    TangentRequest::Consistent
-                } else {
-                    TangentRequest::None
-                };
+                let tangent_request = request.tangent_request();
                 let mut response = MaterialResponse::default();
                 let material_input = MaterialInput {
                     f0: &f0,
@@ -755,7 +751,7 @@ mod tests {
             },
             &[],
             &mut [],
-            TangentRequest::None,
+            crate::material::TangentRequest::None,
             &mut expected,
         );
         let cauchy = voigt(&(f * expected.full_stress() * f.transpose() / f.determinant()));

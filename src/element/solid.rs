@@ -43,7 +43,7 @@ use super::{
     MAX_ELEMENT_NODES, MAX_INTEGRATION_POINTS,
 };
 use crate::material::kinematics::{volumetric_tangent, VOIGT};
-use crate::material::{Material, MaterialInput, MaterialResponse, Outcome, TangentRequest};
+use crate::material::{Material, MaterialInput, MaterialResponse, Outcome};
 use nalgebra::{Matrix3, Matrix6, SymmetricEigen, Vector3, Vector6};
 
 /// How the volumetric response is integrated.
@@ -337,11 +337,7 @@ impl Element for Continuum {
         out.artificial_energy = 0.0;
 
         // Pass 1: kinematics and material at every point.
-        let tangent_request = if with_stiffness {
-            TangentRequest::Consistent
-        } else {
-            TangentRequest::None
-        };
+        let tangent_request = request.tangent_request();
         evaluations.clear();
         let mut current_volume = 0.0;
         let mut reference_volume = 0.0;
@@ -790,7 +786,7 @@ mod tests {
             },
             &[],
             &mut [],
-            TangentRequest::None,
+            crate::material::TangentRequest::None,
             &mut expected,
         );
         let s = expected.full_stress();

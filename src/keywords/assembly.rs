@@ -202,7 +202,9 @@ fn finish_part(cx: &mut Decoder<'_>) {
     let part_sections = sections
         .list
         .split_off(section_start.min(sections.list.len()));
-    let part_rebar = sections.rebar.split_off(rebar_start.min(sections.rebar.len()));
+    let part_rebar = sections
+        .rebar
+        .split_off(rebar_start.min(sections.rebar.len()));
     for r in part_rebar {
         cx.emit(
             Diagnostic::error(
