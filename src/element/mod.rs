@@ -222,3 +222,101 @@ pub trait Element: Send + Sync + std::fmt::Debug {
         Ok(v[..self.node_count()].iter().sum())
     }
 }
+
+#[cfg(test)]
+mod request_tests {
+    //! What an [`ElementRequest`] changes: the implicit force-only evaluation of a material
+    //! with internal state must be the Newton iteration's (same creep update), with or
+    //! without the point results.
+
+    use super::*;
+    use crate::material::hysteresis::{BergstromBoyce, EffectiveStress, HysteresisConstants};
+    use crate::model::element_type::ElementType;
+
+    /// Requirement (residual-only assemblies of implicit procedures): force and material
+    /// state equal the tangent evaluation's to round-off for C3D8H and C3D8R with
+    /// `*HYSTERESIS` at a creeping state, the point results leave force and state alone,
+    /// and the explicit request (forward Euler) differs, so the check can fail.
+    #[test]
+    fn implicit_force_only_evaluation_is_the_newton_iterations() {
+        let law = BergstromBoyce::new(
+            Box::new(test_support::rubber()),
+            HysteresisConstants {
+                scaling: 1.6,
+                creep_parameter: 5.0 / 3f64.sqrt().powi(4),
+                stress_exponent: 4.0,
+                creep_strain_exponent: -1.0,
+                regularisation: 0.01,
+                effective_stress: EffectiveStress::Mises,
+            },
+        )
+        .unwrap();
+        let size = law.state_layout().size();
+        // The unit cube in Abaqus node order.
+        let reference: Vec<[f64; 3]> = [0, 1, 3, 2, 4, 5, 7, 6]
+            .iter()
+            .map(|&i| [(i & 1) as f64, ((i >> 1) & 1) as f64, ((i >> 2) & 1) as f64])
+            .collect();
+        let start = vec![[0.0; 3]; 8];
+        let u: Vec<[f64; 3]> = reference
+            .iter()
+            .map(|x| [0.1 * x[2], -0.05 * x[1], 0.3 * x[2]])
+            .collect();
+        let input = ElementInput {
+            reference: &reference,
+            displacement_start: &start,
+            displacement: &u,
+            dt: 0.5,
+            time: 0.5,
+            kinematics: Kinematics::Finite,
+        };
+        for name in ["C3D8H", "C3D8R"] {
+            let element = registry::formulation(ElementType::from_name(name).unwrap()).unwrap();
+            let points = element.integration_points();
+            let mut state_start = vec![0.0; size * points];
+            for p in 0..points {
+                law.init_state(&mut state_start[p * size..(p + 1) * size]);
+            }
+            let run = |request: ElementRequest| {
+                let mut state = state_start.clone();
+                let mut out = ElementOutput::default();
+                element
+                    .evaluate(&input, &law, &state_start, &mut state, request, &mut out)
+                    .unwrap();
+                (out.force, state)
+            };
+            let request = |stiffness, point_results, implicit| ElementRequest {
+                stiffness,
+                point_results,
+                implicit,
+            };
+            let (newton_force, newton_state) = run(request(true, false, true));
+            let scale = newton_force.iter().fold(0.0f64, |m, f| m.max(f.abs()));
+            let creep = newton_state
+                .iter()
+                .zip(&state_start)
+                .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+            assert!(creep > 1e-3, "{name}: the state must creep ({creep})");
+            for (what, (force, state)) in [
+                ("force only", run(request(false, false, true))),
+                ("point results", run(request(false, true, true))),
+            ] {
+                for (a, b) in force.iter().zip(&newton_force) {
+                    assert!((a - b).abs() <= 1e-12 * scale, "{name} {what}: {a} vs {b}");
+                }
+                for (a, b) in state.iter().zip(&newton_state) {
+                    assert!((a - b).abs() <= 1e-12, "{name} {what} state: {a} vs {b}");
+                }
+            }
+            let (_, explicit_state) = run(request(false, false, false));
+            let differs = explicit_state
+                .iter()
+                .zip(&newton_state)
+                .any(|(a, b)| (a - b).abs() > 1e-6);
+            assert!(
+                differs,
+                "{name}: the explicit update is another integration"
+            );
+        }
+    }
+}
