@@ -541,27 +541,7 @@ impl<'m> StepLoading<'m> {
                     refused = true;
                     continue;
                 }
-                let target = if bc.fixed && !rate {
-                    start
-                } else if bc.fixed {
-                    0.0
-                } else {
-                    bc.magnitude
-                };
-                let variation = Variation {
-                    start: if rate { target } else { start },
-                    target,
-                    amplitude: if bc.fixed {
-                        None
-                    } else {
-                        amplitude(system, bc.amplitude.as_ref())
-                    },
-                    default: if carried && bc.amplitude.is_none() {
-                        StepAmplitude::Step
-                    } else {
-                        default
-                    },
-                };
+                let variation = boundary_variation(system, bc, start, carried, default);
                 dofs[k] = Some(if rate {
                     super::rigid_body::DofDrive::Rate {
                         rate: variation,
