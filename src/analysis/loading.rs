@@ -393,6 +393,13 @@ impl<'m> StepLoading<'m> {
                     system.contact.as_ref(),
                     active.dof <= 6,
                 ) {
+                    if bc.kind == BoundaryKind::Acceleration {
+                        errors.push(not_supported(
+                            "TYPE=ACCELERATION on the rotations of an analytical surface's reference node (give the rotation, or its rate with TYPE=VELOCITY)",
+                            bc.origin,
+                        ));
+                        continue;
+                    }
                     let component = (active.dof - 4) as usize;
                     let carried = active.defined_in != Some(step);
                     for node in mesh.nodes_of(active.target) {
@@ -960,6 +967,32 @@ impl<'m> StepLoading<'m> {
                     *theta + dt * self.surface_rotation_value(r, t_end - 0.5 * dt)
                 }
                 _ => self.surface_rotation_value(r, t_end),
+            };
+        }
+        out
+    }
+
+    /// VR of the turning analytical surfaces at step time `t`: a prescribed rate
+    /// (`TYPE=VELOCITY`) as given, a prescribed rotation's derivative (central differences,
+    /// as [`super::rigid_body::DofDrive::rate`]); components not prescribed are zero.
+    pub fn surface_rotation_rates_at(&self, t: f64) -> Vec<(u32, [f64; 3])> {
+        let mut out: Vec<(u32, [f64; 3])> = Vec::new();
+        for r in &self.surface_rotations {
+            let index = match out.iter().position(|(n, _)| *n == r.node) {
+                Some(i) => i,
+                None => {
+                    out.push((r.node, [0.0; 3]));
+                    out.len() - 1
+                }
+            };
+            out[index].1[r.component] = match r.kind {
+                BoundaryKind::Velocity => self.surface_rotation_value(r, t),
+                _ => {
+                    let h = 1e-6 * self.period.max(1e-12);
+                    let (before, after) = ((t - h).max(0.0), (t + h).min(self.period));
+                    (self.surface_rotation_value(r, after) - self.surface_rotation_value(r, before))
+                        / (after - before)
+                }
             };
         }
         out

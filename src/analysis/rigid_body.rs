@@ -505,8 +505,11 @@ impl DofDrive<'_> {
         match *self {
             DofDrive::Rate { rate, .. } => rate.at(t, p, t0),
             DofDrive::Value(v) => {
+                // Within the step: at its end an amplitude holds its last value, and a
+                // difference across the end would halve the rate.
                 let h = 1e-6 * p.max(1e-12);
-                (v.at(t + h, p, t0) - v.at((t - h).max(0.0), p, t0)) / (t + h - (t - h).max(0.0))
+                let (before, after) = ((t - h).max(0.0), (t + h).min(p));
+                (v.at(after, p, t0) - v.at(before, p, t0)) / (after - before)
             }
         }
     }

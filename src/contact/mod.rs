@@ -99,6 +99,10 @@ pub struct Pair {
     /// R at the state the increment starts from (`state_start`), and its rotation vector.
     pub rotation_start: Mat3,
     pub rotation_vector_start: [f64; 3],
+    /// VR of the reference node at the end of the increment: the rates of the prescribed
+    /// rotation-vector components (zero when none is prescribed), as tread reports VR of
+    /// rigid bodies with prescribed rotations (the angular velocity for a fixed axis).
+    pub angular_velocity: [f64; 3],
 }
 
 type Mat3 = [[f64; 3]; 3];
@@ -554,6 +558,7 @@ impl ContactSet {
                     rotation: IDENTITY,
                     rotation_start: IDENTITY,
                     rotation_vector_start: [0.0; 3],
+                    angular_velocity: [0.0; 3],
                 });
             }
         }
@@ -836,9 +841,9 @@ impl ContactSet {
         self.evaluate(reference, u_previous, u, false, false);
         // The contact energy counts the work on the motion relative to the surface; a turning
         // surface's drive adds the rest (zero for a surface that only translates).
+        self.surface_work += self.drive_work();
         for state in &self.state {
             self.penalty_work -= state.relative_work;
-            self.surface_work += state.spatial_work - state.relative_work;
         }
         for (local, dofs) in self.local.iter().zip(
             self.nodes
@@ -944,6 +949,37 @@ impl ContactSet {
             .iter()
             .find(|p| p.ref_node == node)
             .map_or([0.0; 3], |p| p.rotation_vector)
+    }
+
+    /// VR of an analytical surface's reference node ([`Pair::angular_velocity`]).
+    pub fn angular_velocity_of(&self, node: u32) -> [f64; 3] {
+        self.pairs
+            .iter()
+            .find(|p| p.ref_node == node)
+            .map_or([0.0; 3], |p| p.angular_velocity)
+    }
+
+    /// Set VR of every analytical surface: `rates` for the reference nodes with prescribed
+    /// rotations, zero for the others (a surface whose rotation is no longer prescribed holds
+    /// its pose).
+    pub fn set_angular_velocities(&mut self, rates: &[(u32, [f64; 3])]) {
+        for p in &mut self.pairs {
+            p.angular_velocity = rates
+                .iter()
+                .find(|(n, _)| *n == p.ref_node)
+                .map_or([0.0; 3], |(_, w)| *w);
+        }
+    }
+
+    /// The work the drives of turning surfaces put in through the contact forces in the
+    /// increment just evaluated: the contact forces' work on the slaves' motion relative to
+    /// the reference node less the part on their motion relative to the surface's material
+    /// point, which the contact energy counts (zero for surfaces that only translate).
+    pub fn drive_work(&self) -> f64 {
+        self.state
+            .iter()
+            .map(|s| s.spatial_work - s.relative_work)
+            .sum()
     }
 
     /// The reaction moment at an analytical surface's reference node `node` (RM): the moment

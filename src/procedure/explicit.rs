@@ -982,6 +982,7 @@ pub fn run_step(
             for (node, theta) in turned {
                 c.set_rotation(node, theta);
             }
+            c.set_angular_velocities(&loading.surface_rotation_rates_at(time));
             c.set_event_compliance(dt_previous, &mass.scaled, &prescribed_dofs);
             let drive_work = c.surface_work;
             summary.strain_energy +=

@@ -568,7 +568,7 @@ impl Recorder {
                                         Some(b) => Some((RotatingNode::Body(b), n)),
                                         None => surfaces
                                             .as_ref()
-                                            .filter(|r| r.contains(&n) && rigid != "VR")
+                                            .filter(|r| r.contains(&n))
                                             .map(|_| (RotatingNode::Surface(n), n)),
                                     })
                                     .collect();
@@ -944,6 +944,7 @@ impl Recorder {
                         let contact = system.contact.as_ref();
                         match series.variable.as_bytes()[0] {
                             b'U' => contact.map_or([0.0; 3], |c| c.rotation_vector_of(node)),
+                            b'V' => contact.map_or([0.0; 3], |c| c.angular_velocity_of(node)),
                             _ => contact.map_or([0.0; 3], |c| {
                                 c.reaction_moment(
                                     node,
@@ -1004,6 +1005,17 @@ impl Recorder {
                     })
                     .map_err(err)?;
                 }
+            }
+            // Implicit dynamics: the energy the time integration removed (tread's ALLND,
+            // `procedure::static_::numerical_dissipation_increment`).
+            if plan.energies && extras.energies.is_none() && state.mass.is_some() {
+                odb.write_history(&HistoryRecord::Value {
+                    variable: "ALLND",
+                    region: HistoryRegion::Set("ASSEMBLY"),
+                    total_time,
+                    value: state.numerical_dissipation,
+                })
+                .map_err(err)?;
             }
             if let (true, Some(energies)) = (plan.energies, extras.energies) {
                 odb.write_history(&HistoryRecord::Energies {

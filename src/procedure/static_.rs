@@ -71,6 +71,15 @@ pub struct SolutionState {
     pub damping_force: Vec<f64>,
     /// Strain energy of the springs at the converged state (part of ALLSE).
     pub spring_energy: f64,
+    /// Dynamic steps: r + M a per free dof at the converged state (r = f_int − f_ext), which
+    /// HHT leaves nonzero (its equilibrium is M a₁ + (1 + α) r₁ − α r₀ = 0); empty otherwise.
+    /// Its work is not external work (ALLWK) but part of the integrator's dissipation (ALLND).
+    pub integration_defect: Vec<f64>,
+    /// The same at the start of the increment that produced this state.
+    pub integration_defect_start: Vec<f64>,
+    /// ALLND: the energy the time integration removed so far (numerical dissipation of HHT's
+    /// α, γ > ½ and backward Euler), [`numerical_dissipation_increment`].
+    pub numerical_dissipation: f64,
     /// Fixed mass-scaling factors per element instance of the last explicit step that scaled
     /// masses: a later explicit step without mass-scaling definitions of its own keeps them
     /// (`procedure::explicit`).
@@ -99,6 +108,9 @@ impl SolutionState {
             viscous_dissipation: 0.0,
             damping_force: vec![0.0; 3 * node_count],
             spring_energy: 0.0,
+            integration_defect: Vec::new(),
+            integration_defect_start: Vec::new(),
+            numerical_dissipation: 0.0,
             mass_scaling_factors: None,
             solver: None,
         }
@@ -447,7 +459,13 @@ pub fn run_step(
                         .zip(state.work_force.iter().zip(&trial.work_force))
                         .map(|(d, (a, b))| 0.5 * (a + b) * d)
                         .sum();
-                    let external_work = state.external_work + work;
+                    // The drives of turning analytical surfaces work through the contact
+                    // forces (their rotations are data, not dofs with reactions).
+                    let drive_work = system.contact.as_ref().map_or(0.0, |c| c.drive_work());
+                    let (defect_work, numerical) =
+                        numerical_dissipation_increment(system, state, &trial, du);
+                    let external_work = state.external_work + work - defect_work + drive_work;
+                    let numerical_dissipation = state.numerical_dissipation + numerical;
                     let creep_dissipation =
                         state.creep_dissipation + SolutionState::creep_increment(&trial.points);
                     // Viscous dissipation: trapezoid rule on the damping forces, as the work.
@@ -461,6 +479,7 @@ pub fn run_step(
                         external_work,
                         creep_dissipation,
                         viscous_dissipation,
+                        numerical_dissipation,
                         mass: state.mass.take(),
                         solver: state.solver.take(),
                         ..trial
@@ -983,6 +1002,30 @@ fn attempt_increment(
             for (p, m_a) in printed_force.iter_mut().zip(&inertia_force) {
                 *p -= m_a;
             }
+            // r + M a at the free dofs, at both ends of the increment (the start's with the
+            // r₀ and a₀ this increment's HHT equation used).
+            let (integration_defect_start, integration_defect) = match &inertia {
+                Some(i) => {
+                    let mut start = vec![0.0; n_dof];
+                    i.mass.multiply(
+                        &system.plan.pattern,
+                        i.acceleration.as_flattened(),
+                        &mut start,
+                    );
+                    for dof in 0..n_dof {
+                        start[dof] = if fixed[dof] {
+                            0.0
+                        } else {
+                            start[dof] + i.previous_residual[dof]
+                        };
+                    }
+                    let end = (0..n_dof)
+                        .map(|dof| if fixed[dof] { 0.0 } else { reactions[dof] })
+                        .collect();
+                    (start, end)
+                }
+                None => (Vec::new(), Vec::new()),
+            };
             for dof in 0..n_dof {
                 if !fixed[dof] {
                     reactions[dof] = 0.0;
@@ -1011,6 +1054,8 @@ fn attempt_increment(
                     equilibrium_residual: static_residual,
                     damping_force,
                     spring_energy,
+                    integration_defect_start,
+                    integration_defect,
                     ..SolutionState::new(system.node_count)
                 },
             ));
@@ -1338,6 +1383,7 @@ fn start_dynamic_step(
         state.mass = Some(MassMatrix::build(system, system.mass_scheme)?);
         system.mass_damping = MassMatrix::mass_damping(system, system.mass_scheme);
     }
+    let acceleration_before = state.acceleration.clone();
     // *INITIAL CONDITIONS, TYPE=VELOCITY / ROTATING VELOCITY hold at the start of the
     // analysis; later steps start from the velocities the previous step ended with.
     if first_step {
@@ -1443,6 +1489,23 @@ fn start_dynamic_step(
         );
         bodies.record_start_rates(&loading.partial_bodies, &mut system.rigid);
     }
+    // ALLWK's trapezoid rule starts the step from f_int(u₀) + M a₀ with this step's a₀ (a
+    // load applied suddenly at the start does its work F Δu over the first increment, not
+    // half of it).
+    if let Some(mass) = state.mass.as_ref() {
+        let change: Vec<f64> = state
+            .acceleration
+            .as_flattened()
+            .iter()
+            .zip(acceleration_before.as_flattened())
+            .map(|(a, b)| a - b)
+            .collect();
+        let mut force = vec![0.0; n_dof];
+        mass.multiply(&system.plan.pattern, &change, &mut force);
+        for (w, f) in state.work_force.iter_mut().zip(&force) {
+            *w += f;
+        }
+    }
     state.equilibrium_residual = residual;
     state.damping_force = if damped {
         system.damping_force.clone()
@@ -1522,6 +1585,7 @@ fn turn_surfaces(system: &mut System<'_>, loading: &StepLoading<'_>, t_end: f64,
     let Some(c) = system.contact.as_mut() else {
         return;
     };
+    c.set_angular_velocities(&loading.surface_rotation_rates_at(t_end));
     if loading.surface_rotations.is_empty() {
         return;
     }
@@ -1530,6 +1594,65 @@ fn turn_surfaces(system: &mut System<'_>, loading: &StepLoading<'_>, t_end: f64,
     for (node, theta) in turned {
         c.set_rotation(node, theta);
     }
+}
+
+/// The energy the time integration adds in one converged increment from `start` to `end`,
+/// split as (work of the integration defect, numerical dissipation ALLND).
+///
+/// ALLWK integrates f_int + M a (= applied forces + reactions where the increment ends in
+/// equilibrium) by the trapezoid rule. HHT's equilibrium is α-weighted (Hilber, Hughes and
+/// Taylor 1977; Abaqus Theory Manual, "Implicit dynamic analysis"): at a free dof
+/// M a₁ + (1 + α) r₁ − α r₀ = 0 (r = f_int − f_ext), so f_int + M a there is the applied
+/// force plus the defect d = r + M a = α (r₁ − r₀), which no load applies: its trapezoid work
+/// ½ (d₀ + d₁)·Δu is taken out of ALLWK (the first value returned).
+///
+/// What the integrator then dissipates is the work of the inertia forces less the defect's,
+/// by the same rule, less the change of the kinetic energy:
+///
+/// ```text
+/// ΔD = ½ (M a₀ + M a₁)·Δu − ½ (d₀ + d₁)·Δu − ΔKE
+/// ```
+///
+/// For Newmark's relations ΔKE − ½ (M a₀ + M a₁)·Δu = Δt (γ − ½) v̄·M Δa − Δt² (β − γ/2) ā·M Δa
+/// (v̄, ā the increment's means): zero for the trapezoidal rule (α = 0, γ = ½, β = ¼), a loss
+/// of order α ω² Δt² for HHT. With ALLWK without the defect and IE integrated by the
+/// constitutive updates, ETOTAL + ALLND is then the error of the trapezoid rule on the
+/// internal forces' work, which an energy-consistent model keeps small: that is what the
+/// curb drop-off's energy check tests (`tests/end_to_end/curb_dropoff.rs`).
+/// Zero outside dynamic steps.
+fn numerical_dissipation_increment(
+    system: &System<'_>,
+    start: &SolutionState,
+    end: &SolutionState,
+    du: &[f64],
+) -> (f64, f64) {
+    let Some(mass) = start.mass.as_ref() else {
+        return (0.0, 0.0);
+    };
+    if end.integration_defect.is_empty() {
+        return (0.0, 0.0);
+    }
+    let n = du.len();
+    let mut inertia_start = vec![0.0; n];
+    let mut inertia_end = vec![0.0; n];
+    mass.multiply(
+        &system.plan.pattern,
+        start.acceleration.as_flattened(),
+        &mut inertia_start,
+    );
+    mass.multiply(
+        &system.plan.pattern,
+        end.acceleration.as_flattened(),
+        &mut inertia_end,
+    );
+    let (mut inertia_work, mut defect_work) = (0.0, 0.0);
+    for dof in 0..n {
+        inertia_work += 0.5 * (inertia_start[dof] + inertia_end[dof]) * du[dof];
+        defect_work +=
+            0.5 * (end.integration_defect_start[dof] + end.integration_defect[dof]) * du[dof];
+    }
+    let kinetic_change = end.kinetic_energy - start.kinetic_energy;
+    (defect_work, inertia_work - defect_work - kinetic_change)
 }
 
 /// ALLKE + ALLSE of a solution state (elements, springs and contact).

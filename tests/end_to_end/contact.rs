@@ -1007,7 +1007,7 @@ fn tilt_deck(profile: &str, turn: &str, procedure: &str) -> String {
          *BOUNDARY\nZMAX, 1, 2\nREF, 1, 6\n\
          *STEP, AMPLITUDE=RAMP\n{procedure}\n*BOUNDARY\nZMAX, 3, 3, -0.01\n\
          *OUTPUT, FIELD\n*NODE OUTPUT\nU, RF\n\
-         *OUTPUT, HISTORY\n*CONTACT OUTPUT\nCFORCE\n*NODE OUTPUT, NSET=REF\nUR2, RM2\n*END STEP\n\
+         *OUTPUT, HISTORY\n*CONTACT OUTPUT\nCFORCE\n*NODE OUTPUT, NSET=REF\nUR2, RM2, VR2\n*ENERGY OUTPUT\n*END STEP\n\
          *STEP, AMPLITUDE=RAMP\n{procedure}\n{turn}*END STEP\n",
         block(&xs, &[0.0, 0.5], &zs)
     )
@@ -1092,9 +1092,12 @@ fn turned_plane_in_implicit_steps_equals_the_tilted_plane() {
 }
 
 /// Requirement (issue 7, turning rigid surfaces in implicit steps): the turned plane's
-/// reference node reports UR2 = φ and a reaction moment RM2 that balances the top's moment
-/// (1e-6, large displacements: both about the current positions), and the same turn in a
-/// slow `*DYNAMIC` gives the static reactions within 1e-3.
+/// reference node reports UR2 = φ, VR2 = φ / (step time) (the RAMP's rate) and a reaction
+/// moment RM2 that balances the top's moment (1e-6, large displacements: both about the
+/// current positions), and the same turn in a slow `*DYNAMIC` gives the static reactions
+/// within 1e-3. The drive that turns the plane works through the contact forces: that work
+/// is in ALLWK, so ETOTAL stays within 1e-3 of the turn's work in both procedures (without
+/// it ETOTAL moved by the whole turn's work, ALLSE's change in the turn step).
 #[test]
 fn turned_plane_history_and_dynamic_step() {
     let phi: f64 = 0.01;
@@ -1111,6 +1114,9 @@ fn turned_plane_history_and_dynamic_step() {
     let turned = Odb::open(&ok(turned).odb).unwrap();
     let a = tilt_reactions(&turned);
     assert!((last_history(&turned, "UR2@REF") - phi).abs() < 1e-15);
+    let vr = last_history(&turned, "VR2@REF");
+    assert!((vr - phi).abs() < 1e-9 * phi, "VR2 {vr} vs {phi}");
+    turn_energy_balance(&turned, "*STATIC");
     let rm = last_history(&turned, "RM2@REF");
     assert!(
         (rm + a.1).abs() < 1e-6 * a.1.abs(),
@@ -1126,4 +1132,38 @@ fn turned_plane_history_and_dynamic_step() {
     let d = tilt_reactions(&dynamic);
     assert!((d.0 - a.0).abs() < 1e-3 * a.0.abs(), "{} vs {}", d.0, a.0);
     assert!((d.1 - a.1).abs() < 1e-3 * a.1.abs(), "{} vs {}", d.1, a.1);
+    turn_energy_balance(&dynamic, "*DYNAMIC");
+}
+
+/// ETOTAL over the turn step of a tilt run against the work the turn puts in (the change of
+/// ALLWK over that step).
+fn turn_energy_balance(odb: &Odb, what: &str) {
+    let series = odb.energies().unwrap();
+    let t = &series.total_time;
+    let wk: Vec<f64> = series.energies.iter().map(|e| e.allwk).collect();
+    let etotal: Vec<f64> = series.energies.iter().map(|e| e.etotal).collect();
+    let allse: Vec<f64> = series.energies.iter().map(|e| e.allse).collect();
+    // The turn step starts at total time 1.
+    let start = t.partition_point(|&x| x < 1.0 - 1e-9).min(t.len() - 1);
+    let turn_work = wk[wk.len() - 1] - wk[start];
+    let drift = etotal
+        .iter()
+        .skip(start)
+        .map(|e| (e - etotal[start]).abs())
+        .fold(0.0, f64::max);
+    eprintln!(
+        "{what} turn: ALLWK {:.6e} -> {:.6e} (turn {turn_work:.6e}), ALLSE {:.6e} -> {:.6e}, ETOTAL drift {drift:.3e}",
+        wk[start],
+        wk[wk.len() - 1],
+        allse[start],
+        allse[allse.len() - 1]
+    );
+    assert!(
+        turn_work.abs() > 1e-3 * allse[start].abs(),
+        "{what}: the turn did no work"
+    );
+    assert!(
+        drift < 1e-3 * turn_work.abs(),
+        "{what}: ETOTAL drifts by {drift} over the turn (work {turn_work})"
+    );
 }

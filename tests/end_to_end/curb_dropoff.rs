@@ -112,7 +112,8 @@ fn extrema(y: &[f64], range: std::ops::Range<usize>, band: f64) -> Vec<(usize, b
 ///   0.02 m (the hub still bounces at the end of this short run);
 /// - impulse balance: between the first two troughs of the hub height (where the hub's
 ///   vertical velocity is zero) the mean road reaction equals the weight within 5 %;
-/// - energy: ETOTAL stays within 5 % of the impact energy m g h over the ROLL step;
+/// - energy: ETOTAL stays within 5 % of the impact energy m g h over the ROLL step (in
+///   implicit runs ETOTAL + ALLND, the energy the integrator's numerical damping took);
 /// - creep dissipation (ALLCD) grows more than twice as fast at the impact as while the
 ///   tire rolls off the edge, and the tire unloads below half the weight while falling;
 /// - the hub acceleration's successive same-sign peaks (`tread post bounce`, half-waves
@@ -136,8 +137,10 @@ struct DropMeasures {
     /// Mean road reaction between the first two troughs, and the weight.
     mean_reaction: f64,
     weight: f64,
-    /// Largest |ETOTAL − ETOTAL(release)| over ROLL and m g h.
+    /// Largest |E − E(release)| over ROLL of E = ETOTAL + ALLND, and m g h.
     etotal_drift: f64,
+    /// ALLND over ROLL (implicit; zero in explicit).
+    numerical_roll: f64,
     impact_energy: f64,
     /// Smallest road reaction while falling, ALLCD rates falling and at the impact.
     lightest_reaction: f64,
@@ -201,13 +204,25 @@ fn measure(odb: &Odb, what: &'static str) -> DropMeasures {
     let mean_reaction =
         impulse / (rf.total_time[*window.last().unwrap()] - rf.total_time[window[0]]);
     // Energy balance over the ROLL step.
+    // Implicit runs: ETOTAL + ALLND, the energy HHT's numerical damping removed counted back
+    // (`hht_numerical_dissipation_is_the_lost_energy`); explicit runs have no ALLND.
     let energies = odb.energies().unwrap();
+    // ALLND is written from the first dynamic step on: the last samples of the energies'.
+    let samples = energies.total_time.len();
+    let mut numerical = vec![0.0; samples];
+    if let Ok(h) = odb.history("ALLND@ASSEMBLY") {
+        let offset = samples - h.value.len();
+        assert_eq!(h.total_time[0], energies.total_time[offset]);
+        numerical[offset..].copy_from_slice(&h.value);
+    }
+    let balance = |k: usize| energies.energies[k].etotal + numerical[k];
     let e_roll = from_release(&energies.total_time);
-    let e0 = energies.energies[e_roll.start].etotal;
+    let e0 = balance(e_roll.start);
     let worst = e_roll
         .clone()
-        .map(|k| (energies.energies[k].etotal - e0).abs())
+        .map(|k| (balance(k) - e0).abs())
         .fold(0.0, f64::max);
+    let numerical_roll = numerical.last().unwrap() - numerical[e_roll.start];
     // ALLCD rate while the tire rolls off the edge (the 0.1 s before the road reaction's
     // minimum, the tire nearly unloaded) against the impact on the lower level (the 0.1 s
     // before the first trough of the hub height).
@@ -253,6 +268,7 @@ fn measure(odb: &Odb, what: &'static str) -> DropMeasures {
         mean_reaction,
         weight,
         etotal_drift: worst,
+        numerical_roll,
         impact_energy,
         lightest_reaction: rf.value[lightest],
         falling_rate,
@@ -269,9 +285,9 @@ impl DropMeasures {
     fn check_physics(&self) {
         let m = self;
         eprintln!(
-            "{}: drop {:.4} m (first trough at {:.3} s); mean reaction {:.0} N vs weight {:.0} N; peak reaction {:.0} N; ETOTAL drift {:.1} J vs m g h {:.0} J; ALLCD {:.1} J over ROLL, {:.0} W falling, {:.0} W at the impact; A3 peaks {:.2} -> {:.2} m/s^2 (attenuation {:.3}, log decrement {:.3}, period {:?} s); hub speed {:.3}-{:.3} m/s",
+            "{}: drop {:.4} m (first trough at {:.3} s); mean reaction {:.0} N vs weight {:.0} N; peak reaction {:.0} N; ETOTAL + ALLND drift {:.1} J vs m g h {:.0} J (ALLND {:.1} J); ALLCD {:.1} J over ROLL, {:.0} W falling, {:.0} W at the impact; A3 peaks {:.2} -> {:.2} m/s^2 (attenuation {:.3}, log decrement {:.3}, period {:?} s); hub speed {:.3}-{:.3} m/s",
             m.what, m.drop, m.first_trough_time, m.mean_reaction, m.weight, m.peak_reaction,
-            m.etotal_drift, m.impact_energy, m.allcd_roll, m.falling_rate, m.impact_rate,
+            m.etotal_drift, m.impact_energy, m.numerical_roll, m.allcd_roll, m.falling_rate, m.impact_rate,
             m.bounce.a1, m.bounce.a2, m.bounce.attenuation, m.bounce.log_decrement,
             m.bounce.damped_period, m.speed_range.0, m.speed_range.1
         );
@@ -296,7 +312,7 @@ impl DropMeasures {
         );
         assert!(
             m.etotal_drift < 0.05 * m.impact_energy,
-            "{}: ETOTAL drifts by {} J over ROLL (impact energy {} J)",
+            "{}: ETOTAL + ALLND drifts by {} J over ROLL (impact energy {} J)",
             m.what,
             m.etotal_drift,
             m.impact_energy

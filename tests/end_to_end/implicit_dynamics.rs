@@ -159,6 +159,69 @@ fn hht_numerical_damping_matches_the_spectral_radius() {
     assert!((limit - 0.8 / 1.2).abs() < 1e-3, "{limit}");
 }
 
+/// Requirement (issue 4, energies of HHT): the energy HHT's numerical damping removes is
+/// accounted for. On the oscillator hit by the constant force F (fixed increments, from rest,
+/// INITIAL=YES), for α = −0.05, −0.41421 at ω Δt = 0.5 and 2: ALLWK is the force's work F u
+/// (the trapezoid rule is exact for a constant force: before ALLND, ALLWK also carried the
+/// work of HHT's α-weighted equilibrium defect), and ALLND equals the mechanical energy the
+/// run lost, F u − ½ m v² − ½ k u², from the U1/V1 history (1e-9 of F²/k), so ETOTAL = −ALLND;
+/// with α = 0 both are round-off.
+#[test]
+fn hht_numerical_dissipation_is_the_lost_energy() {
+    let omega = (STIFFNESS / MASS).sqrt();
+    let scale = FORCE * FORCE / STIFFNESS;
+    for (line, alpha) in [
+        ("*DYNAMIC, ALPHA=0., DIRECT", 0.0),
+        ("*DYNAMIC, APPLICATION=TRANSIENT FIDELITY, DIRECT", -0.05),
+        (
+            "*DYNAMIC, APPLICATION=MODERATE DISSIPATION, INITIAL=YES, DIRECT",
+            -0.41421,
+        ),
+    ] {
+        for omega_dt in [0.5, 2.0] {
+            let dt = omega_dt / omega;
+            let deck = oscillator_deck(line, dt, 40.0 * dt)
+                .replace("U1, V1, A1\n", "U1, V1, A1\n*ENERGY OUTPUT\n");
+            let (_dir, result) = run_text("oscillator_energy", &deck);
+            let odb =
+                Odb::open(&result.unwrap_or_else(|f| panic!("{:?}", f.diagnostics)).odb).unwrap();
+            let u = odb.history("U1@M").unwrap().value;
+            let v = odb.history("V1@M").unwrap().value;
+            let numerical = odb.history("ALLND@ASSEMBLY").unwrap().value;
+            let energies = odb.energies().unwrap().energies;
+            assert_eq!(energies.len(), u.len());
+            for (i, e) in energies.iter().enumerate() {
+                let work = FORCE * u[i];
+                let lost = work - 0.5 * MASS * v[i] * v[i] - 0.5 * STIFFNESS * u[i] * u[i];
+                assert!(
+                    (e.allwk - work).abs() < 1e-12 * scale,
+                    "{line}, ω Δt = {omega_dt}, sample {i}: ALLWK {} vs F u {work}",
+                    e.allwk
+                );
+                assert!(
+                    (numerical[i] - lost).abs() < 1e-9 * scale,
+                    "{line}, ω Δt = {omega_dt}, sample {i}: ALLND {} vs lost {lost}",
+                    numerical[i]
+                );
+                assert!(
+                    (e.etotal + numerical[i]).abs() < 1e-9 * scale,
+                    "{line}, ω Δt = {omega_dt}, sample {i}: ETOTAL {} vs ALLND {}",
+                    e.etotal,
+                    numerical[i]
+                );
+            }
+            let end = *numerical.last().unwrap();
+            eprintln!("{line}, ω Δt = {omega_dt}: ALLND {end:.6e} (F²/k = {scale:e})");
+            if alpha == 0.0 {
+                assert!(end.abs() < 1e-12 * scale, "α = 0 dissipates {end}");
+            } else {
+                // Some of the oscillation's energy ½ F²/k is gone, and only some.
+                assert!(end > 1e-4 * scale && end < 0.5 * scale, "ALLND {end}");
+            }
+        }
+    }
+}
+
 /// Requirement: a dynamic step without *DENSITY on a continuum element is a diagnostic at the
 /// material, not a panic.
 #[test]
