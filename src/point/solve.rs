@@ -514,6 +514,8 @@ pub(crate) fn increment(
             jacobian = eval.jacobian;
             continue;
         }
+        let lu = jacobian.lu();
+        let step_size = scaled_size(setup, &step, eval.scale);
         let mut length = 1.0;
         let mut accepted = None;
         let mut last_error = String::new();
@@ -525,7 +527,11 @@ pub(crate) fn increment(
             });
             if positive {
                 match at(ws, &trial, TangentRequest::StressOnly) {
-                    Ok(e) if e.residual.amax() < norm || step.amax() * length <= 1e-10 * size => {
+                    Ok(e)
+                        if e.residual.amax() < norm
+                            || natural_monotonicity(setup, &lu, &e, step_size, length)
+                            || step.amax() * length <= 1e-10 * size =>
+                    {
                         accepted = Some((trial, e));
                         break;
                     }
@@ -559,6 +565,43 @@ pub(crate) fn increment(
         time,
         eval.residual.amax()
     )))
+}
+
+/// Size of a change of the unknowns: the largest component, a pressure unknown measured
+/// against the stress scale (the stretches are O(1)).
+fn scaled_size(setup: &Setup, dx: &Vector4<f64>, scale: f64) -> f64 {
+    (0..setup.count)
+        .map(|k| match setup.unknowns[k] {
+            Unknown::Pressure => dx[k].abs() / scale,
+            Unknown::Gradient(_) => dx[k].abs(),
+        })
+        .fold(0.0, f64::max)
+}
+
+/// Deuflhard's restricted natural monotonicity test (Deuflhard, *Newton Methods for
+/// Nonlinear Problems*, 2004, §3.3, NLEQ-ERR): a damped step of length λ is accepted when
+/// the simplified Newton correction J⁻¹ r(x − λ Δx) at the trial point, with the
+/// iteration's Jacobian, is at most (1 − λ/4) of the Newton correction Δx.
+///
+/// Why besides the residual test: the residual's components have incommensurate
+/// stiffnesses. On a nearly incompressible law (K/μ = 5e5) with a soft free direction (a
+/// series spring, or a stress-controlled stretch) a full step of size Δ in the driven
+/// stretch leaves a second-order volume error, K Δ² in the lateral residuals, far above
+/// the first-order residual κ Δ it removed, so a residual test halves the step until
+/// λ ≈ √(κ / (K Δ)) (about 1 %) and 60 iterations end far from the solution. Measured in
+/// the correction (affine invariant: the Jacobian maps that volume error back to a change
+/// of Δ² in the stretches), the same full step is a contraction.
+fn natural_monotonicity(
+    setup: &Setup,
+    lu: &nalgebra::LU<f64, nalgebra::U4, nalgebra::U4>,
+    trial: &Evaluation,
+    step_size: f64,
+    length: f64,
+) -> bool {
+    lu.solve(&trial.residual).is_some_and(|simplified| {
+        simplified.iter().all(|v| v.is_finite())
+            && scaled_size(setup, &simplified, trial.scale) <= (1.0 - 0.25 * length) * step_size
+    })
 }
 
 fn finish(

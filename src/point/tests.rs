@@ -263,9 +263,11 @@ fn series_spring_shares_the_force_with_the_point() {
 
 /// Requirement: a series spring on a nearly incompressible compressible law (neo-Hooke
 /// C10 = 0.2, D1 = 1e-5: K/μ = 5e5, the HNBR diagnosis base) follows a 25 % stretch in
-/// one increment, the spring and the point carrying the same force.
+/// one increment, the spring and the point carrying the same force. (Session 10: "did not
+/// converge in 60 iterations" at 1/64 of the increment: the residual test of the
+/// backtracking halved every step to about 1 % on the volume error K Δ²; fixed by
+/// Deuflhard's natural monotonicity test, `solve::natural_monotonicity`.)
 #[test]
-#[ignore = "known bug (session 10): fails at t = 1/64 of the first increment, 'the free components did not converge in 60 iterations' (|r| = 1.6e-2); the HNBR deck with D1 = 1e-3 instead runs. The diagnose compliance candidate on the HNBR base is 'not evaluated' for this reason. cargo test --release --lib series_spring_on_a_nearly -- --ignored"]
 fn series_spring_on_a_nearly_incompressible_law() {
     let law = ReducedPolynomial::neo_hooke(0.2, 1e-5).unwrap();
     let kappa = 4.4;
