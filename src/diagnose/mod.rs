@@ -273,12 +273,13 @@ const AS_GIVEN_TOLERANCE: f64 = 1e-6;
 /// hundred times the span and keeps the central difference's truncation error (h²) far
 /// below the fit's tolerance.
 ///
-/// **Not enabled (session 10):** with 10⁻⁴ and [`AS_GIVEN_STEP_BOUND`] = 1 the HNBR base
-/// fit moves (held-out 8.0 % → 20.9 % from the fit block's optimum) and the verdict
-/// becomes `hyperelastic-order` (3.59 %), and Treloar's becomes the pair
-/// `hyperelastic-order+hysteresis`; the other eight cases run were unchanged. Until those
-/// two are understood the fits keep the calibration's step (10⁻⁶) and MINPACK's 100.
-const FD_STEP: f64 = 1e-6;
+/// On since session 11. Switched on in session 10 it turned Treloar's verdict into the pair
+/// `hyperelastic-order+hysteresis`: the Yeoh candidate's C30 had bounds 10⁶ times its
+/// start, so the same step in the sine-transformed variable was 100 times C30 and every
+/// Jacobian failed; its bounds now follow the recorded strain
+/// (`candidates/hyperelastic_order.rs`). HNBR's `hyperelastic-order` is real (the
+/// equilibrium curve softens with strain, docs/diagnose.md).
+const FD_STEP: f64 = 1e-4;
 
 /// MINPACK's initial step bound (`factor`) for the fits of the model as given.
 ///
@@ -292,15 +293,16 @@ const FD_STEP: f64 = 1e-6;
 /// evaluations), the same with a 10⁻³ finite-difference step; the same fit with bounds that
 /// put the start off-centre reached Φ = 1.98e-3. MINPACK's user guide gives 0.1 … 100 as
 /// the range; 1 is a first step of about a radian.
-/// Not enabled (see [`FD_STEP`]): MINPACK's recommended 100 until the HNBR and Treloar
-/// verdict changes it brings are understood.
-const AS_GIVEN_STEP_BOUND: f64 = 100.0;
+/// On since session 11 (see [`FD_STEP`]).
+const AS_GIVEN_STEP_BOUND: f64 = 1.0;
 
 /// Whether a fit of the model as given that ends on a bound is refitted with that bound
-/// moved out ([`bounds::widen`]). **Off (session 10, measured by the lead after the
-/// merge):** on, `none_misset`'s as-given fit ended at 2.43 % held-out NRMSE (session 9:
-/// 0.751 %) and the verdict became `unexplained`; not looked into yet.
-const WIDEN_AS_GIVEN_BOUNDS: bool = false;
+/// moved out ([`bounds::widen`]). On since session 11: what had made `none_misset`
+/// `unexplained` with it (session 10) was not the widened refit, which is kept only when
+/// its BIC is not higher, but a first as-given fit stuck in a poor minimum that the
+/// restart from the winner's values no longer rescued, because two candidates tied; the
+/// restart now also runs from the better of a tie.
+const WIDEN_AS_GIVEN_BOUNDS: bool = true;
 
 /// Relative tolerance of a candidate's second-stage fit ([`Stage::Refine`]): 1/N for N fit
 /// samples, within [10⁻⁶, 10⁻³].
@@ -707,7 +709,9 @@ pub fn diagnose(job: &Job, progress: &(dyn Fn(&str) + Sync)) -> Result<Diagnosis
         .map(|(name, signature, augmentation)| hypothesis(name, signature, augmentation))
         .collect();
     let scores: Vec<Option<Score>> = hypotheses.iter().map(|h| h.score.clone()).collect();
-    let mut decision = score::decide(&base_score, &scores, noise.sigma, noise.white);
+    // The singles each combination is made of (empty for a single).
+    let mut parts: Vec<Vec<usize>> = vec![Vec::new(); hypotheses.len()];
+    let mut decision = score::decide(&base_score, &scores, &parts, noise.sigma, noise.white);
     // Pairs, when no single candidate explains a systematic residual.
     if !matches!(decision, Decision::Physics { .. } | Decision::None { .. }) {
         let mut improving: Vec<usize> = (0..hypotheses.len())
@@ -745,8 +749,9 @@ pub fn diagnose(job: &Job, progress: &(dyn Fn(&str) + Sync)) -> Result<Diagnosis
             .collect();
         if !pairs.is_empty() {
             hypotheses.extend(pairs);
+            parts.extend(combinations.iter().map(|&(a, b)| vec![a, b]));
             let scores: Vec<Option<Score>> = hypotheses.iter().map(|h| h.score.clone()).collect();
-            decision = score::decide(&base_score, &scores, noise.sigma, noise.white);
+            decision = score::decide(&base_score, &scores, &parts, noise.sigma, noise.white);
         }
     }
     // The model as given once more, from the winner's values of its parameters. When a
@@ -755,8 +760,17 @@ pub fn diagnose(job: &Job, progress: &(dyn Fn(&str) + Sync)) -> Result<Diagnosis
     // left is the fit's, not missing physics (none_misset: from the deck's start the fit
     // ran m from 4 to 0.96, NRMSE 4.5 %; the compliance candidate's refit found m = 4.03
     // with a spring that changes nothing). The better fit becomes the model as given and
-    // the verdict is decided again.
-    if let Decision::Physics { winner, .. } = decision {
+    // the verdict is decided again. The same when two explaining hypotheses tie: the
+    // better of them (by held-out NRMSE) gives the restart (none_misset with the bounds
+    // widened: compliance and damping both reached 0.75 % from an as-given fit stuck at
+    // 2.4 %, with E on its bound, so no single winner triggered the restart and the tie
+    // against the stuck fit gave `unexplained`).
+    let restart_from = match &decision {
+        Decision::Physics { winner, .. } => Some(*winner),
+        Decision::Unexplained { tied, .. } => tied.first().copied(),
+        Decision::None { .. } => None,
+    };
+    if let Some(winner) = restart_from {
         progress("refitting the model as given from the winner's values");
         let t = std::time::Instant::now();
         let values = parameter_values(&specs, &hypotheses[winner].params);
@@ -778,7 +792,8 @@ pub fn diagnose(job: &Job, progress: &(dyn Fn(&str) + Sync)) -> Result<Diagnosis
                     (before, regions, noise, mismatch) = locate_residual(&base.curves);
                     let scores: Vec<Option<Score>> =
                         hypotheses.iter().map(|h| h.score.clone()).collect();
-                    decision = score::decide(&base_score, &scores, noise.sigma, noise.white);
+                    decision =
+                        score::decide(&base_score, &scores, &parts, noise.sigma, noise.white);
                 }
             }
         }

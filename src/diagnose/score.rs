@@ -24,6 +24,14 @@
 //! BIC ≤ BIC_runner-up − 10. Without one, the verdict is `none` when the residual of the
 //! model as given is white or H₀ ≤ 1.25 σ, else `unexplained`.
 //!
+//! **Combinations.** A pair (a single candidate with a second physics added) explains
+//! only when it explains the mismatch of the model as given *and* of each of its two
+//! singles by the same three tests (the single taking the place of H₀, BIC₀): the second
+//! physics must earn its place with the same clear evidence as the first. Without this a
+//! pair whose second member changes nothing could win over a runner-up that is not its
+//! own member. For the same reason the runner-up of a single is never a pair that holds
+//! it.
+//!
 //! **Confidence** (a plain 0–1 summary, not a probability): for a physics, the smaller of
 //! the held-out drop relative to a 50 % drop, (1 − H/H₀)/0.5, and the margin over the
 //! runner-up relative to 20 %, (1 − H/H_r)/0.2, each clipped to [0, 1] (1 when there is no
@@ -82,10 +90,37 @@ pub fn explains(base: &Score, s: &Score, sigma: f64) -> bool {
         && s.bic <= base.bic - 10.0
 }
 
-/// The verdict among `hypotheses` (only evaluated ones: `Some`) against `base`.
+/// Whether hypothesis `i` explains the mismatch: against the model as given and, for a
+/// combination, against each of its `parts` (a pair is a single candidate with one more
+/// physics added, so the added one needs the same clear evidence over the single as a
+/// candidate over the model as given).
+fn explaining(
+    base: &Score,
+    hypotheses: &[Option<Score>],
+    parts: &[Vec<usize>],
+    i: usize,
+    sigma: f64,
+) -> bool {
+    let Some(s) = hypotheses[i].as_ref() else {
+        return false;
+    };
+    explains(base, s, sigma)
+        && parts.get(i).is_none_or(|p| {
+            p.iter().all(|&c| {
+                hypotheses
+                    .get(c)
+                    .and_then(Option::as_ref)
+                    .is_none_or(|single| explains(single, s, sigma))
+            })
+        })
+}
+
+/// The verdict among `hypotheses` (only evaluated ones: `Some`) against `base`; `parts[i]`
+/// lists the single hypotheses a combination `i` is made of (empty for a single).
 pub fn decide(
     base: &Score,
     hypotheses: &[Option<Score>],
+    parts: &[Vec<usize>],
     sigma: f64,
     base_white: bool,
 ) -> Decision {
@@ -101,15 +136,17 @@ pub fn decide(
     let explaining: Vec<usize> = order
         .iter()
         .copied()
-        .filter(|&i| {
-            hypotheses[i]
-                .as_ref()
-                .is_some_and(|s| explains(base, s, sigma))
-        })
+        .filter(|&i| explaining(base, hypotheses, parts, i, sigma))
         .collect();
     if let Some(&best) = explaining.first() {
         let b = hypotheses[best].as_ref().expect("evaluated");
-        let runner = order.iter().copied().find(|&i| i != best);
+        // The runner-up is the next competing explanation: not a combination that holds
+        // the best one (that is the best with something added, which did not earn its
+        // place, or it would be explaining and ahead).
+        let runner = order
+            .iter()
+            .copied()
+            .find(|&i| i != best && !parts.get(i).is_some_and(|p| p.contains(&best)));
         let ahead = match runner.and_then(|r| hypotheses[r].as_ref()) {
             None => true,
             Some(r) => b.heldout_nrmse <= 0.95 * r.heldout_nrmse || b.bic <= r.bic - 10.0,
@@ -182,6 +219,7 @@ mod tests {
                 score(0.011, 0.012, -5000.0, 4),
                 None,
             ],
+            &[],
             0.01,
             false,
         );
@@ -205,7 +243,7 @@ mod tests {
     #[test]
     fn none_and_ties() {
         let base = score(0.0101, 0.0102, -5500.0, 2).unwrap();
-        let d = decide(&base, &[score(0.0100, 0.0101, -5501.0, 4)], 0.01, true);
+        let d = decide(&base, &[score(0.0100, 0.0101, -5501.0, 4)], &[], 0.01, true);
         assert!(
             matches!(d, Decision::None { confidence } if confidence > 0.95),
             "{d:?}"
@@ -217,6 +255,7 @@ mod tests {
                 score(0.02, 0.020, -4000.0, 4),
                 score(0.02, 0.0201, -4001.0, 4),
             ],
+            &[],
             0.01,
             false,
         );
@@ -225,10 +264,43 @@ mod tests {
             "{d:?}"
         );
         // Systematic, nobody helps.
-        let d = decide(&base, &[score(0.05, 0.059, -3001.0, 4)], 0.01, false);
+        let d = decide(&base, &[score(0.05, 0.059, -3001.0, 4)], &[], 0.01, false);
         assert!(
             matches!(d, Decision::Unexplained { ref tied, .. } if tied.is_empty()),
             "{d:?}"
         );
+    }
+
+    /// Requirement: a pair must explain the mismatch of each of its singles too. A pair
+    /// that only shaves 2 % off its better single (its second physics changes nothing on
+    /// the held-out data) does not win, even though it is far ahead of a runner-up that is
+    /// not its member; the single then wins on its own. A pair that halves its singles'
+    /// error wins.
+    #[test]
+    fn a_pair_needs_clear_evidence_over_its_singles() {
+        let base = score(0.05, 0.06, -3000.0, 1).unwrap();
+        let singles = [
+            score(0.012, 0.020, -4000.0, 3), // 0: explains
+            score(0.049, 0.059, -3001.0, 3), // 1: does nothing
+        ];
+        let parts = vec![Vec::new(), Vec::new(), vec![0, 1]];
+        let weak_pair = [
+            singles[0].clone(),
+            singles[1].clone(),
+            score(0.0118, 0.0196, -4012.0, 5),
+        ];
+        match decide(&base, &weak_pair, &parts, 0.01, false) {
+            Decision::Physics { winner, .. } => assert_eq!(winner, 0),
+            other => panic!("{other:?}"),
+        }
+        let strong_pair = [
+            singles[0].clone(),
+            singles[1].clone(),
+            score(0.008, 0.011, -4600.0, 5),
+        ];
+        match decide(&base, &strong_pair, &parts, 0.01, false) {
+            Decision::Physics { winner, .. } => assert_eq!(winner, 2),
+            other => panic!("{other:?}"),
+        }
     }
 }
