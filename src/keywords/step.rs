@@ -162,14 +162,14 @@ pub const SPECS: &[KeywordSpec] = &[
         name: "CONTROLS",
         placement: Placement::Step,
         params: &[
-            param("PARAMETERS", Choice(&["FIELD", "TIME INCREMENTATION", "LINE SEARCH", "CONSTRAINTS"]), "which controls the data lines set (only LINE SEARCH is executed; the others are refused as not supported yet)"),
+            param("PARAMETERS", Choice(&["FIELD", "TIME INCREMENTATION", "LINE SEARCH", "CONSTRAINTS"]), "which controls the data lines set (CONSTRAINTS is refused as not supported yet)"),
             param("RESET", Flag, "back to the default controls"),
-            param("ANALYSIS", Choice(&["DISCONTINUOUS"]), "controls for severely discontinuous behaviour (not supported yet)"),
-            param("FIELD", Text, "the field of PARAMETERS=FIELD (not supported yet)"),
+            param("ANALYSIS", Choice(&["DISCONTINUOUS"]), "severely discontinuous behaviour: I_0 = 8 until reset"),
+            param("FIELD", Text, "the field of PARAMETERS=FIELD: GLOBAL or DISPLACEMENT (the only field tread solves)"),
         ],
         open_params: false,
-        data: "PARAMETERS=LINE SEARCH: N_ls (blank or 0: off), s_max (1.0), s_min (1e-4), f_s (0.25), eta_ls (0.10)",
-        doc: "Solution controls of the Newton iterations, in effect until reset (Abaqus Keywords Reference, *CONTROLS). tread executes RESET and PARAMETERS=LINE SEARCH.",
+        data: "LINE SEARCH: N_ls (blank or 0: off), s_max (1.0), s_min (1e-4), f_s (0.25), eta_ls (0.10). FIELD: R_n (0.005), C_n (0.01), q_0 (refused), q_u (blank: the time average), R_P, epsilon, C_epsilon (refused), epsilon_l (1e-8). TIME INCREMENTATION: I_0 (4), I_R (refused below I_C), I_P (refused below I_C), I_C (16), I_L (8), I_G (4), I_S (refused), I_A (5), I_J, I_T (refused); then D_f (0.25), D_C (refused), D_B (0.75), D_A (0.85), D_S, D_H (refused), D_D (1.5), W_G (refused)",
+        doc: "Solution controls of the Newton iterations, in effect until reset (Abaqus Keywords Reference, *CONTROLS); each PARAMETERS group replaces the whole group, blank fields taking the defaults. A value tread cannot honour is refused at its field.",
         support: Support::Model,
         decode: controls,
     },
@@ -749,66 +749,432 @@ fn solution_technique(b: &Block, cx: &mut Decoder<'_>) {
     cx.model.history.steps[step].solution_technique = Some(technique);
 }
 
-/// `*CONTROLS`: RESET and PARAMETERS=LINE SEARCH; the other controls are refused.
+/// `*CONTROLS`: RESET, ANALYSIS=DISCONTINUOUS and PARAMETERS=LINE SEARCH, FIELD and TIME
+/// INCREMENTATION (the fields tread executes; the others are refused at their field);
+/// PARAMETERS=CONSTRAINTS is refused.
 fn controls(b: &Block, cx: &mut Decoder<'_>) {
     let Some(step) = cx.scope.step else {
         return;
     };
     let parameters = cx.param_choice(b, "PARAMETERS").map(|p| p.replace(' ', ""));
-    if b.has("ANALYSIS") {
-        not_supported(
-            cx,
+    let exclusive = [b.has("RESET"), parameters.is_some(), b.has("ANALYSIS")];
+    if exclusive.iter().filter(|&&x| x).count() > 1 {
+        cx.error_at(
             b.span,
-            "*CONTROLS, ANALYSIS=DISCONTINUOUS",
-            "leave it out: tread uses the default time-incrementation controls; a line search (*CONTROLS, PARAMETERS=LINE SEARCH) often helps discontinuous problems",
+            "tread::deck::exclusive_parameters",
+            "*CONTROLS takes one of RESET, PARAMETERS and ANALYSIS",
+            "more than one given",
+            "write one *CONTROLS line for each: e.g. *CONTROLS, RESET, then *CONTROLS, PARAMETERS=... for new values",
         );
         return;
     }
-    let change = match (b.has("RESET"), parameters.as_deref()) {
-        (true, Some(_)) => {
-            cx.error_at(
-                b.span,
-                "tread::deck::exclusive_parameters",
-                "*CONTROLS takes either RESET or PARAMETERS, not both",
-                "RESET and PARAMETERS given",
-                "write *CONTROLS, RESET on its own line, then *CONTROLS, PARAMETERS=... for new values",
-            );
-            return;
-        }
-        (true, None) => ControlsChange::Reset { origin: b.span },
-        (false, Some("LINESEARCH")) => match line_search_line(b, cx) {
-            Some(settings) => ControlsChange::LineSearch {
-                settings,
-                origin: b.span,
+    if b.has("FIELD") && parameters.as_deref() != Some("FIELD") {
+        cx.error_at(
+            b.span,
+            "tread::deck::bad_parameter",
+            "FIELD= goes with PARAMETERS=FIELD only",
+            "FIELD given here",
+            "remove FIELD=, or write PARAMETERS=FIELD",
+        );
+        return;
+    }
+    let change = if b.has("RESET") {
+        ControlsChange::Reset { origin: b.span }
+    } else if b.has("ANALYSIS") {
+        ControlsChange::Discontinuous { origin: b.span }
+    } else {
+        match parameters.as_deref() {
+            Some("LINESEARCH") => match line_search_line(b, cx) {
+                Some(settings) => ControlsChange::LineSearch {
+                    settings,
+                    origin: b.span,
+                },
+                None => return,
             },
-            None => return,
-        },
-        (false, Some(other)) => {
-            let what = match other {
-                "TIMEINCREMENTATION" => "*CONTROLS, PARAMETERS=TIME INCREMENTATION",
-                "FIELD" => "*CONTROLS, PARAMETERS=FIELD",
-                _ => "*CONTROLS, PARAMETERS=CONSTRAINTS",
-            };
-            not_supported(
-                cx,
-                b.span,
-                what,
-                "leave it out: tread uses Abaqus's default convergence and time-incrementation controls (docs/static.md); only PARAMETERS=LINE SEARCH and RESET are executed",
-            );
-            return;
-        }
-        (false, None) => {
-            cx.error_at(
-                b.span,
-                "tread::deck::missing_parameter",
-                "*CONTROLS needs PARAMETERS= or RESET",
-                "neither PARAMETERS nor RESET",
-                "write *CONTROLS, PARAMETERS=LINE SEARCH with a data line, or *CONTROLS, RESET",
-            );
-            return;
+            Some("FIELD") => match field_controls(b, cx) {
+                Some(settings) => ControlsChange::Field {
+                    settings,
+                    origin: b.span,
+                },
+                None => return,
+            },
+            Some("TIMEINCREMENTATION") => match time_incrementation_controls(b, cx) {
+                Some(settings) => ControlsChange::TimeIncrementation {
+                    settings,
+                    origin: b.span,
+                },
+                None => return,
+            },
+            Some(_) => {
+                not_supported(
+                    cx,
+                    b.span,
+                    "*CONTROLS, PARAMETERS=CONSTRAINTS",
+                    "leave it out: tread eliminates *EQUATION, *MPC and tie constraints exactly, so there is no constraint tolerance to set",
+                );
+                return;
+            }
+            None => {
+                cx.error_at(
+                    b.span,
+                    "tread::deck::missing_parameter",
+                    "*CONTROLS needs PARAMETERS=, ANALYSIS= or RESET",
+                    "none of them",
+                    "write *CONTROLS, PARAMETERS=LINE SEARCH with a data line, or *CONTROLS, RESET",
+                );
+                return;
+            }
         }
     };
     cx.model.history.steps[step].controls.push(change);
+}
+
+/// One field of a `*CONTROLS` data line: its symbol in the Keywords Reference, and why tread
+/// refuses a value there (None: executed).
+type ControlsField = (&'static str, Option<&'static str>);
+
+const NO_RATE_CHECK: &str = "tread makes no logarithmic rate-of-convergence check (it cuts back at I_C or when the residual grows twice after I_0); an I_R of at least I_C, which never acts, is accepted";
+const NO_ALTERNATE_RESIDUAL: &str = "tread has no alternate residual criterion R_P; an I_P of at least I_C, which never acts, is accepted";
+const NO_SEVERE_COUNT: &str =
+    "tread does not count severe-discontinuity iterations apart from the others";
+const NO_ACCURACY_GROWTH: &str =
+    "tread's growth of the increment after accurate dynamic increments has no such parameter";
+
+/// `*CONTROLS, PARAMETERS=TIME INCREMENTATION`: first data line I_0, I_R, I_P, I_C, I_L,
+/// I_G, I_S, I_A, I_J, I_T; second D_f, D_C, D_B, D_A, D_S, D_H, D_D, W_G (Abaqus Keywords
+/// Reference, *CONTROLS; CalculiX reads the same layout).
+const TIME_INCREMENTATION_FIELDS: [&[ControlsField]; 2] = [
+    &[
+        ("I_0", None),
+        ("I_R", Some(NO_RATE_CHECK)),
+        ("I_P", Some(NO_ALTERNATE_RESIDUAL)),
+        ("I_C", None),
+        ("I_L", None),
+        ("I_G", None),
+        ("I_S", Some(NO_SEVERE_COUNT)),
+        ("I_A", None),
+        ("I_J", Some(NO_SEVERE_COUNT)),
+        ("I_T", Some(NO_ACCURACY_GROWTH)),
+    ],
+    &[
+        ("D_f", None),
+        ("D_C", Some("tread cuts back by D_f at the iteration limit and has no rate-of-convergence check")),
+        ("D_B", None),
+        ("D_A", None),
+        ("D_S", Some(NO_ACCURACY_GROWTH)),
+        ("D_H", Some(NO_ACCURACY_GROWTH)),
+        ("D_D", None),
+        ("W_G", Some("tread has no weight for the growth of the increment")),
+    ],
+];
+
+/// `*CONTROLS, PARAMETERS=FIELD`: first data line R_n, C_n, q_0, q_u, R_P, ε, C_ε, ε_ℓ
+/// (Abaqus Keywords Reference, *CONTROLS).
+const FIELD_FIELDS: [&[ControlsField]; 1] = [&[
+    ("R_n", None),
+    ("C_n", None),
+    ("q_0", Some("tread starts the time average q-tilde of every step afresh; give q_u to fix the force scale instead")),
+    ("q_u", None),
+    ("R_P", Some(NO_ALTERNATE_RESIDUAL)),
+    ("epsilon", Some("tread's zero-force test is an exactly zero force scale")),
+    ("C_epsilon", Some("tread's zero-force test is an exactly zero force scale")),
+    ("epsilon_l", None),
+]];
+
+/// The data lines of a `*CONTROLS` block laid out as `layout`: every field that is not blank,
+/// by (line, position), after refusing values where tread cannot honour them (and lines or
+/// fields beyond the layout). None after a diagnostic (`missing_help` when there is no data
+/// line at all).
+fn controls_fields(
+    b: &Block,
+    cx: &mut Decoder<'_>,
+    what: &str,
+    layout: &[&[ControlsField]],
+    missing_help: &str,
+) -> Option<ControlsLines> {
+    if b.data.is_empty() {
+        cx.error_at(
+            b.span,
+            "tread::deck::missing_data",
+            format!("{what} needs a data line"),
+            "no data line",
+            missing_help,
+        );
+        return None;
+    }
+    let sources = cx.sources;
+    let mut lines = Vec::new();
+    let mut refused = false;
+    for (li, line) in b.data.iter().enumerate() {
+        let fields = line.fields(sources);
+        let Some(table) = layout.get(li) else {
+            not_supported(
+                cx,
+                line.span,
+                &format!("{what}: data line {}", li + 1),
+                &format!(
+                    "tread reads {} data line(s) here; remove this one",
+                    layout.len()
+                ),
+            );
+            return None;
+        };
+        let mut kept = Vec::new();
+        for (k, f) in fields.into_iter().enumerate() {
+            if f.is_blank() {
+                kept.push(None);
+                continue;
+            }
+            match table.get(k) {
+                None => {
+                    not_supported(
+                        cx,
+                        f.span,
+                        &format!("{what}: field {} of data line {}", k + 1, li + 1),
+                        "leave it blank: tread does not execute it",
+                    );
+                    refused = true;
+                }
+                Some((_, None)) => {}
+                Some((symbol, Some(why))) if !matches!(*symbol, "I_R" | "I_P") => {
+                    not_supported(
+                        cx,
+                        f.span,
+                        &format!("{what}: {symbol}"),
+                        &format!("leave it blank: {why}"),
+                    );
+                    refused = true;
+                }
+                // I_R and I_P are checked against I_C by the caller.
+                Some(_) => {}
+            }
+            kept.push(Some((f.text.to_string(), f.span)));
+        }
+        lines.push(kept);
+    }
+    (!refused).then_some(lines)
+}
+
+/// The non-blank fields of a `*CONTROLS` block's data lines (text, span), by line and
+/// position.
+type ControlsLines = Vec<Vec<Option<(String, Span)>>>;
+
+/// A field of `lines` by (line, position).
+fn control_field(
+    lines: &ControlsLines,
+    line: usize,
+    k: usize,
+) -> Option<crate::deck::block::Field<'_>> {
+    let (text, span) = lines.get(line)?.get(k)?.as_ref()?;
+    Some(crate::deck::block::Field { text, span: *span })
+}
+
+/// The first data line of `*CONTROLS, PARAMETERS=FIELD` over tread's defaults; None after a
+/// diagnostic.
+fn field_controls(b: &Block, cx: &mut Decoder<'_>) -> Option<crate::solve::newton::FieldControls> {
+    const WHAT: &str = "*CONTROLS, PARAMETERS=FIELD";
+    if let Some(field) = b.value("FIELD") {
+        let key = field.value_key();
+        if key != "DISPLACEMENT" && key != "GLOBAL" {
+            not_supported(
+                cx,
+                field.span,
+                &format!("{WHAT}, FIELD={}", field.text),
+                "tread solves the displacement field only: leave FIELD= out, or write FIELD=DISPLACEMENT",
+            );
+            return None;
+        }
+    }
+    let lines = controls_fields(
+        b,
+        cx,
+        WHAT,
+        &FIELD_FIELDS,
+        "write R_n first, e.g. `0.005` (blank fields keep the defaults: R_n 0.005, C_n 0.01, q_u the time average, epsilon_l 1e-8)",
+    )?;
+    let defaults = crate::solve::newton::FieldControls::default();
+    let at = |k: usize| control_field(&lines, 0, k);
+    let residual_ratio = cx.real_or(at(0).as_ref(), "R_n", defaults.residual_ratio);
+    let correction_ratio = cx.real_or(at(1).as_ref(), "C_n", defaults.correction_ratio);
+    let average_force = at(3).map(|f| cx.real_or(Some(&f), "q_u", 0.0));
+    let linear_ratio = cx.real_or(at(7).as_ref(), "epsilon_l", defaults.linear_ratio);
+    let mut ok = true;
+    let mut positive = |cx: &mut Decoder<'_>, k: usize, value: f64, symbol: &str, help: &str| {
+        if let Some(f) = at(k) {
+            if !(value > 0.0 && value.is_finite()) {
+                cx.emit(
+                    Diagnostic::error(
+                        "tread::deck::bad_value",
+                        format!("{symbol} must be a positive number"),
+                    )
+                    .with_label(f.span, "here")
+                    .with_help(help.to_string()),
+                );
+                ok = false;
+            }
+        }
+    };
+    positive(
+        cx,
+        0,
+        residual_ratio,
+        "R_n",
+        "the largest residual over the average force for convergence; Abaqus's default is 0.005",
+    );
+    positive(
+        cx,
+        1,
+        correction_ratio,
+        "C_n",
+        "the largest correction over the largest displacement increment; Abaqus's default is 0.01",
+    );
+    positive(cx, 3, average_force.unwrap_or(1.0), "q_u", "the force magnitude that replaces the time average in the residual test, in the model's force units");
+    positive(cx, 7, linear_ratio, "epsilon_l", "the residual ratio below which an increment is converged whatever the correction; Abaqus's default is 1e-8");
+    if ok && linear_ratio > residual_ratio {
+        if let Some(f) = at(7) {
+            cx.emit(
+                Diagnostic::error(
+                    "tread::deck::bad_value",
+                    format!("epsilon_l ({linear_ratio:e}) must not exceed R_n ({residual_ratio:e})"),
+                )
+                .with_label(f.span, "here")
+                .with_help("epsilon_l accepts a residual without looking at the correction: it is the tighter of the two ratios"),
+            );
+            ok = false;
+        }
+    }
+    ok.then_some(crate::solve::newton::FieldControls {
+        residual_ratio,
+        correction_ratio,
+        average_force,
+        linear_ratio,
+    })
+}
+
+/// The two data lines of `*CONTROLS, PARAMETERS=TIME INCREMENTATION` over tread's defaults;
+/// None after a diagnostic.
+fn time_incrementation_controls(
+    b: &Block,
+    cx: &mut Decoder<'_>,
+) -> Option<crate::solve::newton::TimeIncrementationControls> {
+    const WHAT: &str = "*CONTROLS, PARAMETERS=TIME INCREMENTATION";
+    let lines = controls_fields(
+        b,
+        cx,
+        WHAT,
+        &TIME_INCREMENTATION_FIELDS,
+        "write I_0, I_R, I_P, I_C, I_L, I_G, I_S, I_A on the first line and D_f, D_C, D_B, D_A, D_S, D_H, D_D on the second (blank fields keep the defaults)",
+    )?;
+    let d = crate::solve::newton::TimeIncrementationControls::default();
+    let at = |line: usize, k: usize| control_field(&lines, line, k);
+    let mut ok = true;
+    // Whole numbers of iterations or cut-backs, at least `min`.
+    let mut count = |cx: &mut Decoder<'_>, k: usize, symbol: &str, default: u32, min: u32| -> u32 {
+        let value = cx.int_or(at(0, k).as_ref(), symbol, i64::from(default));
+        if (i64::from(min)..=i64::from(u32::MAX)).contains(&value) {
+            value as u32
+        } else {
+            if let Some(f) = at(0, k) {
+                cx.emit(
+                    Diagnostic::error(
+                        "tread::deck::bad_value",
+                        format!("{symbol} must be a whole number, at least {min}"),
+                    )
+                    .with_label(f.span, "here")
+                    .with_help(format!("leave it blank for tread's default of {default}")),
+                );
+            }
+            ok = false;
+            default
+        }
+    };
+    let divergence_check_iterations = count(cx, 0, "I_0", d.divergence_check_iterations, 3);
+    let iteration_limit = count(cx, 3, "I_C", d.iteration_limit, 1);
+    let hard_increment_iterations = count(cx, 4, "I_L", d.hard_increment_iterations, 1);
+    let easy_increment_iterations = count(cx, 5, "I_G", d.easy_increment_iterations, 1);
+    let cutbacks = count(cx, 7, "I_A", d.cutbacks, 1);
+    // I_R and I_P are honoured when their checks never act: at or beyond the iteration limit.
+    for (k, symbol, why) in [(1, "I_R", NO_RATE_CHECK), (2, "I_P", NO_ALTERNATE_RESIDUAL)] {
+        let Some(f) = at(0, k) else { continue };
+        let value = cx.int_or(Some(&f), symbol, i64::MAX);
+        if value < i64::from(iteration_limit) {
+            not_supported(
+                cx,
+                f.span,
+                &format!("{WHAT}: {symbol} = {value} below I_C = {iteration_limit}"),
+                &format!("leave it blank or give at least I_C: {why}"),
+            );
+            ok = false;
+        }
+    }
+    let mut factor = |cx: &mut Decoder<'_>,
+                      k: usize,
+                      symbol: &str,
+                      default: f64,
+                      range: (f64, f64, bool),
+                      help: &str|
+     -> f64 {
+        let value = cx.real_or(at(1, k).as_ref(), symbol, default);
+        let (low, high, high_included) = range;
+        let inside = value > low && (value < high || (high_included && value == high));
+        if !inside {
+            if let Some(f) = at(1, k) {
+                cx.emit(
+                    Diagnostic::error(
+                        "tread::deck::bad_value",
+                        format!("{symbol} = {value} is out of range"),
+                    )
+                    .with_label(f.span, "here")
+                    .with_help(help.to_string()),
+                );
+            }
+            ok = false;
+        }
+        value
+    };
+    let cutback_factor = factor(
+        cx,
+        0,
+        "D_f",
+        d.cutback_factor,
+        (0.0, 1.0, false),
+        "the cut-back factor lies between 0 and 1; Abaqus's default is 0.25",
+    );
+    let hard_increment_factor = factor(
+        cx,
+        2,
+        "D_B",
+        d.hard_increment_factor,
+        (0.0, 1.0, true),
+        "the reduction after a hard increment lies in (0, 1]; Abaqus's default is 0.75",
+    );
+    let accuracy_factor = factor(
+        cx,
+        3,
+        "D_A",
+        d.accuracy_factor,
+        (0.0, 1.0, false),
+        "the accuracy cut-back target lies between 0 and 1; Abaqus's default is 0.85",
+    );
+    let growth_factor = factor(
+        cx,
+        6,
+        "D_D",
+        d.growth_factor,
+        (1.0, f64::INFINITY, false),
+        "the growth factor is larger than 1; Abaqus's default is 1.5",
+    );
+    ok.then_some(crate::solve::newton::TimeIncrementationControls {
+        divergence_check_iterations,
+        iteration_limit,
+        hard_increment_iterations,
+        easy_increment_iterations,
+        cutbacks,
+        cutback_factor,
+        hard_increment_factor,
+        accuracy_factor,
+        growth_factor,
+    })
 }
 
 /// The data line of `*CONTROLS, PARAMETERS=LINE SEARCH`: N_ls, s_max, s_min, f_s, η_ls

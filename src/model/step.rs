@@ -332,7 +332,8 @@ pub enum SolutionTechnique {
 }
 
 /// One `*CONTROLS` of a step. Solution controls stay in effect for the rest of the analysis
-/// until reset (Abaqus Keywords Reference, *CONTROLS).
+/// until reset (Abaqus Keywords Reference, *CONTROLS); each `PARAMETERS=` group replaces the
+/// whole group, its blank fields taking the defaults.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum ControlsChange {
     /// `*CONTROLS, RESET`: back to the defaults.
@@ -342,22 +343,43 @@ pub enum ControlsChange {
         settings: crate::solve::line_search::LineSearchSettings,
         origin: Span,
     },
+    /// `*CONTROLS, PARAMETERS=FIELD` (FIELD omitted, GLOBAL or DISPLACEMENT).
+    Field {
+        settings: crate::solve::newton::FieldControls,
+        origin: Span,
+    },
+    /// `*CONTROLS, PARAMETERS=TIME INCREMENTATION`.
+    TimeIncrementation {
+        settings: crate::solve::newton::TimeIncrementationControls,
+        origin: Span,
+    },
+    /// `*CONTROLS, ANALYSIS=DISCONTINUOUS`: I_0 = 8 whatever the time-incrementation data
+    /// line says, until reset.
+    Discontinuous { origin: Span },
 }
 
-/// The line search in effect in step `step`: the last `*CONTROLS` of that step or an earlier
-/// one (defaults: off).
-pub fn line_search_of(
-    steps: &[Step],
-    step: usize,
-) -> crate::solve::line_search::LineSearchSettings {
-    let mut settings = Default::default();
+/// The solution controls in effect in step `step`: the `*CONTROLS` of that step and the
+/// earlier ones in deck order, from Abaqus's defaults.
+pub fn controls_of(steps: &[Step], step: usize) -> crate::solve::newton::Controls {
+    use crate::solve::newton::{Controls, DISCONTINUOUS_DIVERGENCE_CHECK_ITERATIONS};
+    let mut controls = Controls::default();
+    let mut discontinuous = false;
     for change in steps[..=step].iter().flat_map(|s| &s.controls) {
-        settings = match *change {
-            ControlsChange::Reset { .. } => Default::default(),
-            ControlsChange::LineSearch { settings, .. } => settings,
-        };
+        match *change {
+            ControlsChange::Reset { .. } => {
+                controls = Controls::default();
+                discontinuous = false;
+            }
+            ControlsChange::LineSearch { settings, .. } => controls.line_search = settings,
+            ControlsChange::Field { settings, .. } => controls.field = settings,
+            ControlsChange::TimeIncrementation { settings, .. } => controls.time = settings,
+            ControlsChange::Discontinuous { .. } => discontinuous = true,
+        }
     }
-    settings
+    if discontinuous {
+        controls.time.divergence_check_iterations = DISCONTINUOUS_DIVERGENCE_CHECK_ITERATIONS;
+    }
+    controls
 }
 
 /// Abaqus's default of `REFORM KERNEL`.

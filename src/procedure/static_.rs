@@ -194,10 +194,7 @@ pub fn run_step(
     ) {
         return Err(fail(d, stats));
     }
-    let controls = Controls {
-        line_search: crate::model::step::line_search_of(&model.history.steps, step),
-        ..Controls::default()
-    };
+    let controls = crate::model::step::controls_of(&model.history.steps, step);
     // --- Newton linear solves: full Newton, or quasi-Newton reuse of the factor ---
     let mut factor_reuse = FactorReuse {
         reform_kernel: match step_def.solution_technique {
@@ -374,9 +371,11 @@ pub fn run_step(
                     system.rollback_state();
                     stats.cutbacks += 1;
                     recorder.status_cutback(step + 1, increment + 1, attempt, &reason, dt_try);
-                    // The half-step residual grows with Δt²: aim at 0.85 HAFTOL.
-                    let next = dt_try * (0.85 / ratio.sqrt()).clamp(controls.cutback_factor, 0.9);
-                    if attempt > controls.cutbacks || next < inc.min {
+                    // The half-step residual grows with Δt²: aim at D_A HAFTOL (D_A = 0.85).
+                    let next = dt_try
+                        * (controls.time.accuracy_factor / ratio.sqrt())
+                            .clamp(controls.time.cutback_factor, 0.9);
+                    if attempt > controls.time.cutbacks || next < inc.min {
                         // Say which limit stopped it: the attempts of one increment, or the
                         // minimum increment of the data line.
                         let limit = if next < inc.min {
@@ -387,7 +386,7 @@ pub fn run_step(
                         } else {
                             format!(
                                 "{attempt} attempts of this increment were cut back (the limit is {}; last tried {dt_try:e})",
-                                controls.cutbacks
+                                controls.time.cutbacks
                             )
                         };
                         return Err(fail(
@@ -492,20 +491,21 @@ pub fn run_step(
                     }
                     // Next increment size.
                     if !inc.fixed {
-                        if record.iterations <= controls.easy_increment_iterations {
+                        if record.iterations <= controls.time.easy_increment_iterations {
                             easy_streak += 1;
                         } else {
                             easy_streak = 0;
                         }
-                        if record.iterations > controls.hard_increment_iterations {
-                            dt = dt_try * controls.hard_increment_factor;
+                        if record.iterations > controls.time.hard_increment_iterations {
+                            dt = dt_try * controls.time.hard_increment_factor;
                         } else if easy_streak >= 2 {
-                            dt = dt_try * controls.growth_factor;
+                            dt = dt_try * controls.time.growth_factor;
                         } else {
                             // Keep the size (a last increment shortened to end the step does not shrink it).
                         }
                         if record.dt_factor < 1.0 {
-                            dt = dt.min(dt_try * record.dt_factor.max(controls.cutback_factor));
+                            dt =
+                                dt.min(dt_try * record.dt_factor.max(controls.time.cutback_factor));
                         }
                         // The half-increment accuracy check also limits growth (Hibbitt
                         // and Karlsson 1979): no growth above half of the tolerance; well
@@ -514,7 +514,7 @@ pub fn run_step(
                             if a.ratio > 0.5 {
                                 dt = dt.min(dt_try);
                             } else if a.ratio < 0.1 && a.half.is_some() && easy_streak >= 1 {
-                                dt = dt.max(dt_try * controls.growth_factor);
+                                dt = dt.max(dt_try * controls.time.growth_factor);
                             }
                         }
                         dt = dt.min(inc.max);
@@ -529,8 +529,8 @@ pub fn run_step(
                     system.rollback_state();
                     stats.cutbacks += 1;
                     recorder.status_cutback(step + 1, increment + 1, attempt, &reason, dt_try);
-                    let next = dt_try * controls.cutback_factor;
-                    if inc.fixed || attempt > controls.cutbacks || next < inc.min {
+                    let next = dt_try * controls.time.cutback_factor;
+                    if inc.fixed || attempt > controls.time.cutbacks || next < inc.min {
                         let why = if inc.fixed {
                             "with fixed increments (DIRECT) there is no cut-back".to_string()
                         } else if next < inc.min {
@@ -539,7 +539,7 @@ pub fn run_step(
                                 inc.min
                             )
                         } else {
-                            format!("{} cut-backs did not help", controls.cutbacks)
+                            format!("{} cut-backs did not help", controls.time.cutbacks)
                         };
                         return Err(fail(
                             vec![Diagnostic::error(
@@ -564,6 +564,16 @@ pub fn run_step(
     // Opt-in cost breakdown of the Newton iterations (bench/static_block.sh reads it).
     if std::env::var_os("TREAD_NEWTON_TIMINGS").is_some() {
         eprintln!("step {}: {}", step + 1, factor_reuse.statistics.summary());
+        if let Some((factor, scratch)) = state.solver.as_ref().and_then(|s| s.memory_bytes()) {
+            let mb = |b: usize| b as f64 / 1e6;
+            eprintln!(
+                "step {}: memory: factor {:.1} MB, factorization scratch {:.1} MB, matrix values {:.1} MB",
+                step + 1,
+                mb(factor),
+                mb(scratch),
+                mb(8 * system.plan.pattern.stored_entries())
+            );
+        }
     }
     Ok(stats)
 }
@@ -900,7 +910,7 @@ fn attempt_increment(
             residual_dof,
             correction_max,
             increment_max,
-            force_scale: force_average.with_current(q),
+            force_scale: controls.force_scale(force_average.with_current(q)),
         };
         history.push(residual_max);
         record.force_scale = norms.force_scale;
@@ -908,7 +918,7 @@ fn attempt_increment(
             (Some(contact), Some(previous)) => {
                 let jump = contact.status_change_force(previous);
                 *previous = contact.status();
-                jump > controls.residual_ratio * norms.force_scale
+                jump > controls.field.residual_ratio * norms.force_scale
             }
             _ => false,
         };
@@ -1015,15 +1025,15 @@ fn attempt_increment(
                 },
             ));
         }
-        if iteration >= controls.iteration_limit {
+        if iteration >= controls.time.iteration_limit {
             return Err(AttemptFailure::Recoverable(format!(
                 "no convergence in {} iterations (largest residual {residual_max:e} at {})",
-                controls.iteration_limit,
+                controls.time.iteration_limit,
                 dof_name(system, residual_dof)
             )));
         }
         let n = history.len();
-        if iteration >= controls.iterations_before_divergence_check
+        if iteration >= controls.time.divergence_check_iterations
             && n >= 3
             && history[n - 1] > history[n - 2]
             && history[n - 2] > history[n - 3]

@@ -194,6 +194,8 @@ pub struct SymmetricSolver {
     pattern_entries: usize,
     options: SolverOptions,
     workspace: MemBuffer,
+    /// Bytes of `workspace` (faer's scratch of the numeric factorization and the solve).
+    workspace_bytes: usize,
     /// Diagonal of the last factored matrix in elimination order (pivot scale).
     permuted_diagonal: Vec<f64>,
 }
@@ -271,6 +273,7 @@ impl SymmetricSolver {
             pattern_entries: pattern.stored_entries(),
             options,
             workspace,
+            workspace_bytes: req.unaligned_bytes_required(),
             permuted_diagonal: vec![0.0; n],
         })
     }
@@ -284,6 +287,11 @@ impl SymmetricSolver {
     /// counts the dense supernode blocks (their explicit zeros included), as CHOLMOD does.
     pub fn factor_entries(&self) -> usize {
         self.symbolic.len_val()
+    }
+
+    /// Bytes held between factorizations: the factor's values and faer's scratch.
+    pub fn memory_bytes(&self) -> (usize, usize) {
+        (8 * self.factor_values.len(), self.workspace_bytes)
     }
 
     /// Whether the supernodal kernel was selected.
@@ -540,6 +548,15 @@ impl TangentSolver {
         match self {
             Self::Symmetric(s) => s.solve_in_place(rhs),
             Self::Unsymmetric(s) => s.solve_in_place(rhs),
+        }
+    }
+
+    /// Bytes of the symmetric factor and faer's scratch (None for LU, whose factor faer
+    /// sizes during the numeric factorization).
+    pub fn memory_bytes(&self) -> Option<(usize, usize)> {
+        match self {
+            Self::Symmetric(s) => Some(s.memory_bytes()),
+            Self::Unsymmetric(_) => None,
         }
     }
 }

@@ -2,58 +2,109 @@
 //! criteria, symmetric elimination of prescribed dofs, and the iteration record.
 //!
 //! Convergence (Abaqus Analysis User's Guide, "Convergence criteria for nonlinear problems";
-//! defaults of `*CONTROLS, PARAMETERS=FIELD`): with q̃ the time-averaged force magnitude of the
-//! step, r_max the largest residual and c_max the largest correction of the iteration,
-//! Δu_max the largest displacement increment,
+//! the data line of `*CONTROLS, PARAMETERS=FIELD`, [`FieldControls`]): with q̃ the
+//! time-averaged force magnitude of the step, r_max the largest residual and c_max the
+//! largest correction of the iteration, Δu_max the largest displacement increment,
 //!
 //! ```text
 //! converged  ⇔  r_max ≤ R_n q̃  and  c_max ≤ C_n Δu_max        R_n = 5·10⁻³, C_n = 10⁻²
 //!           or  r_max ≤ ε_ℓ q̃                                  ε_ℓ = 10⁻⁸ (linear increment)
 //! ```
 //!
-//! and the time-incrementation constants (`*CONTROLS, PARAMETERS=TIME INCREMENTATION`):
-//! I_0 = 4 (iterations before the divergence check), I_R = 8 (more iterations make the next
-//! increment smaller), I_C = 16 (iteration limit), I_G = 4 (two consecutive increments
-//! converging within I_G iterations let the increment grow by 1.5), I_A = 5 (cut-backs per
-//! increment), D_f = 0.25 (cut-back factor), D_B = 0.75 (reduction after a hard increment).
+//! (q̃ replaced by q_u throughout the step when the deck gives one), and the
+//! time-incrementation constants of `*CONTROLS, PARAMETERS=TIME INCREMENTATION`
+//! ([`TimeIncrementationControls`]).
 
 use crate::analysis::sparsity::SparsityPattern;
 
-/// Abaqus's default solution controls.
+/// The field controls of the displacement field (`*CONTROLS, PARAMETERS=FIELD`, first data
+/// line R_n, C_n, q_0, q_u, R_P, ε, C_ε, ε_ℓ; Abaqus Keywords Reference, *CONTROLS). tread
+/// executes R_n, C_n, q_u and ε_ℓ; the decoder refuses the others.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Controls {
+pub struct FieldControls {
+    /// R_n: largest residual over q̃ for convergence.
     pub residual_ratio: f64,
+    /// C_n: largest correction over the largest displacement increment.
     pub correction_ratio: f64,
+    /// q_u: the force magnitude used instead of the time average q̃ (None: q̃).
+    pub average_force: Option<f64>,
+    /// ε_ℓ: largest residual over q̃ that is converged whatever the correction (a linear
+    /// increment converges at its first iteration).
     pub linear_ratio: f64,
-    pub iterations_before_divergence_check: u32,
-    pub hard_increment_iterations: u32,
-    pub iteration_limit: u32,
-    pub easy_increment_iterations: u32,
-    pub cutbacks: u32,
-    pub cutback_factor: f64,
-    pub hard_increment_factor: f64,
-    pub growth_factor: f64,
-    /// `*CONTROLS, PARAMETERS=LINE SEARCH` (off by default, as in Abaqus/Standard).
-    pub line_search: super::line_search::LineSearchSettings,
 }
 
-impl Default for Controls {
+impl Default for FieldControls {
     fn default() -> Self {
-        Controls {
+        FieldControls {
             residual_ratio: 5e-3,
             correction_ratio: 1e-2,
+            average_force: None,
             linear_ratio: 1e-8,
-            iterations_before_divergence_check: 4,
-            hard_increment_iterations: 8,
+        }
+    }
+}
+
+/// The time-incrementation controls (`*CONTROLS, PARAMETERS=TIME INCREMENTATION`: first
+/// data line I_0, I_R, I_P, I_C, I_L, I_G, I_S, I_A, ..., second D_f, D_C, D_B, D_A, D_S,
+/// D_H, D_D, ...; Abaqus Keywords Reference, *CONTROLS, and Analysis User's Guide, "Commonly
+/// used control parameters"). The fields tread executes; the decoder refuses the others
+/// (tread has no logarithmic rate-of-convergence check, alternate residual criterion or
+/// severe-discontinuity iteration count).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TimeIncrementationControls {
+    /// I_0: iterations before the check that the residual does not grow in two consecutive
+    /// iterations.
+    pub divergence_check_iterations: u32,
+    /// I_C: the iteration limit of an attempt.
+    pub iteration_limit: u32,
+    /// I_L: an increment that needed more iterations makes the next one smaller (by D_B).
+    /// tread's default is 8 (Abaqus: 10).
+    pub hard_increment_iterations: u32,
+    /// I_G: two consecutive increments converging within I_G iterations let the next grow
+    /// (by D_D).
+    pub easy_increment_iterations: u32,
+    /// I_A: cut-backs allowed in one increment.
+    pub cutbacks: u32,
+    /// D_f: cut-back factor of a diverging or failing attempt.
+    pub cutback_factor: f64,
+    /// D_B: reduction of the next increment after a hard one.
+    pub hard_increment_factor: f64,
+    /// D_A: the target of the cut-back of an attempt rejected by an accuracy check
+    /// (half-increment residual, contact status changes of dynamics): the new size aims at
+    /// D_A times the tolerance.
+    pub accuracy_factor: f64,
+    /// D_D: growth factor after easy increments.
+    pub growth_factor: f64,
+}
+
+impl Default for TimeIncrementationControls {
+    fn default() -> Self {
+        TimeIncrementationControls {
+            divergence_check_iterations: 4,
             iteration_limit: 16,
+            hard_increment_iterations: 8,
             easy_increment_iterations: 4,
             cutbacks: 5,
             cutback_factor: 0.25,
             hard_increment_factor: 0.75,
+            accuracy_factor: 0.85,
             growth_factor: 1.5,
-            line_search: Default::default(),
         }
     }
+}
+
+/// `*CONTROLS, ANALYSIS=DISCONTINUOUS`: I_0 = 8 (and I_R = 10, a check tread does not make),
+/// overriding the time-incrementation data line (Abaqus Keywords Reference, *CONTROLS).
+pub const DISCONTINUOUS_DIVERGENCE_CHECK_ITERATIONS: u32 = 8;
+
+/// The solution controls of an implicit step: Abaqus's defaults unless a `*CONTROLS` of the
+/// step or an earlier one replaced them ([`crate::model::step::controls_of`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Controls {
+    pub field: FieldControls,
+    pub time: TimeIncrementationControls,
+    /// `*CONTROLS, PARAMETERS=LINE SEARCH` (off by default, as in Abaqus/Standard).
+    pub line_search: super::line_search::LineSearchSettings,
 }
 
 /// Norms of one Newton iteration.
@@ -82,21 +133,27 @@ impl Controls {
         if n.correction_max <= 1e-12 * n.increment_max {
             return true;
         }
+        let field = &self.field;
         if n.force_scale <= f64::MIN_POSITIVE {
             // Zero-flux problem: only the corrections can tell.
-            return n.correction_max <= self.correction_ratio * n.increment_max
+            return n.correction_max <= field.correction_ratio * n.increment_max
                 || n.correction_max <= 1e-12;
         }
-        n.residual_max <= self.linear_ratio * n.force_scale
-            || (n.residual_max <= self.residual_ratio * n.force_scale
+        n.residual_max <= field.linear_ratio * n.force_scale
+            || (n.residual_max <= field.residual_ratio * n.force_scale
                 && n.correction_max
-                    <= self.correction_ratio * n.increment_max.max(f64::MIN_POSITIVE))
+                    <= field.correction_ratio * n.increment_max.max(f64::MIN_POSITIVE))
+    }
+
+    /// q̃ of an iteration: q_u when the deck gives it, else the time average `average`.
+    pub fn force_scale(&self, average: f64) -> f64 {
+        self.field.average_force.unwrap_or(average)
     }
 
     /// The test before any correction: only a residual already at round-off passes.
     pub fn already_in_equilibrium(&self, n: &IterationNorms) -> bool {
         n.residual_max.is_finite()
-            && (n.residual_max <= self.linear_ratio * n.force_scale
+            && (n.residual_max <= self.field.linear_ratio * n.force_scale
                 || (n.force_scale <= f64::MIN_POSITIVE && n.residual_max == 0.0))
     }
 }

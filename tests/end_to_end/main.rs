@@ -29,6 +29,7 @@ mod regress;
 mod rigid_body;
 mod rolling;
 mod roundtrip;
+mod solution_controls;
 mod springs;
 mod static_solver;
 mod tie;

@@ -232,6 +232,34 @@ fn write_step(w: &Writer<'_>, s: &mut String, step: &Step) {
                     num(settings.scale_change)
                 );
             }
+            ControlsChange::Field { settings, .. } => {
+                let q_u = settings.average_force.map(num).unwrap_or_default();
+                let _ = writeln!(
+                    s,
+                    "*CONTROLS, PARAMETERS=FIELD\n{}, {}, , {q_u}, , , , {}",
+                    num(settings.residual_ratio),
+                    num(settings.correction_ratio),
+                    num(settings.linear_ratio)
+                );
+            }
+            ControlsChange::TimeIncrementation { settings: t, .. } => {
+                let _ = writeln!(
+                    s,
+                    "*CONTROLS, PARAMETERS=TIME INCREMENTATION\n{}, , , {}, {}, {}, , {}\n{}, , {}, {}, , , {}",
+                    t.divergence_check_iterations,
+                    t.iteration_limit,
+                    t.hard_increment_iterations,
+                    t.easy_increment_iterations,
+                    t.cutbacks,
+                    num(t.cutback_factor),
+                    num(t.hard_increment_factor),
+                    num(t.accuracy_factor),
+                    num(t.growth_factor)
+                );
+            }
+            ControlsChange::Discontinuous { .. } => {
+                s.push_str("*CONTROLS, ANALYSIS=DISCONTINUOUS\n")
+            }
         }
     }
     if let Some(bv) = &step.bulk_viscosity {
