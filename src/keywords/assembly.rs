@@ -19,9 +19,10 @@ use crate::deck::block::Block;
 use crate::deck::source::Span;
 use crate::diag::{did_you_mean, Diagnostic};
 use crate::model::material::NameRef;
-use crate::model::mesh::{axis_angle, Instance, Mesh, RigidMotion, INSTANCE_LABEL_BASE};
-use crate::model::orientation::{Orientation, OrientationPoints};
-use crate::model::section::{Rebar, Section, SectionKind};
+use crate::model::mesh::{Instance, Mesh, INSTANCE_LABEL_BASE};
+use crate::model::orientation::OrientationPoints;
+use crate::model::part::{InstanceCopies, Part, Placement as InstancePlacement};
+use crate::model::section::SectionKind;
 use crate::model::surface::Surfaces;
 
 pub const SPECS: &[KeywordSpec] = &[
@@ -90,22 +91,9 @@ pub const SPECS: &[KeywordSpec] = &[
     },
 ];
 
-/// A part as read between `*PART` and `*END PART`.
+/// Decoding bookkeeping of one part (the part itself is in `model.parts`, same index).
 #[derive(Debug)]
-pub struct PartDef {
-    pub name: String,
-    pub key: String,
-    pub origin: Span,
-    pub mesh: Mesh,
-    pub surfaces: Surfaces,
-    /// Sections defined inside the part (`*SOLID SECTION` and the others): Abaqus/CAE writes
-    /// them there; each instance gets its own copy on `Instance.ELSET`.
-    pub sections: Vec<Section>,
-    /// `*REBAR` defined inside the part, on its elements or element sets.
-    pub rebar: Vec<Rebar>,
-    /// `*ORIENTATION`s defined inside the part, in the part's coordinates: each instance
-    /// gets its own copy `Instance.NAME`, moved with the instance.
-    pub orientations: Vec<Orientation>,
+pub struct PartBook {
     /// Lengths of the model's section, rebar and orientation lists when the part opened
     /// (what the part defines follows).
     section_start: usize,
@@ -125,7 +113,7 @@ struct SetAside {
 /// Parts read so far and which of `*PART`, `*ASSEMBLY`, `*INSTANCE` is open.
 #[derive(Debug, Default)]
 pub struct AssemblyState {
-    pub parts: Vec<PartDef>,
+    pub parts: Vec<PartBook>,
     open_part: Option<usize>,
     set_aside: Option<SetAside>,
     assembly: Option<Span>,
@@ -133,18 +121,12 @@ pub struct AssemblyState {
     next_label_offset: u32,
 }
 
-impl AssemblyState {
-    pub fn part_index(&self, key: &str) -> Option<usize> {
-        self.parts.iter().position(|p| p.key == key)
-    }
-}
-
 fn part(b: &Block, cx: &mut Decoder<'_>) {
     close_open_part(cx, b.span, "a new *PART");
     let Some(v) = b.value("NAME") else { return };
     let key = v.label_key();
-    if let Some(i) = cx.pending.assembly.part_index(&key) {
-        let first = cx.pending.assembly.parts[i].origin;
+    if let Some(i) = cx.model.parts.index_of(&key) {
+        let first = cx.model.parts.list[i].origin;
         cx.emit(
             Diagnostic::error(
                 "tread::deck::duplicate_part",
@@ -172,17 +154,15 @@ fn part(b: &Block, cx: &mut Decoder<'_>) {
         surfaces: std::mem::take(&mut cx.model.surfaces),
         pending: std::mem::take(&mut cx.pending.mesh),
     };
-    let st = &mut cx.pending.assembly;
-    st.set_aside = Some(set_aside);
-    st.parts.push(PartDef {
+    cx.model.parts.list.push(Part {
         name: v.text.clone(),
         key: key.clone(),
         origin: b.span,
-        mesh: Mesh::default(),
-        surfaces: Surfaces::default(),
-        sections: Vec::new(),
-        rebar: Vec::new(),
-        orientations: Vec::new(),
+        ..Part::default()
+    });
+    let st = &mut cx.pending.assembly;
+    st.set_aside = Some(set_aside);
+    st.parts.push(PartBook {
         section_start: cx.model.sections.list.len(),
         rebar_start: cx.model.sections.rebar.len(),
         orientation_start: cx.model.orientations.list.len(),
@@ -217,7 +197,7 @@ fn finish_part(cx: &mut Decoder<'_>) {
         .rebar
         .split_off(rebar_start.min(sections.rebar.len()));
     let part_orientations = cx.model.orientations.split_off(orientation_start);
-    if let Some(p) = cx.pending.assembly.parts.get_mut(i) {
+    if let Some(p) = cx.model.parts.list.get_mut(i) {
         p.mesh = mesh;
         p.surfaces = surfaces;
         p.sections = part_sections;
@@ -230,8 +210,8 @@ fn finish_part(cx: &mut Decoder<'_>) {
 /// A part left open where something else begins: report, then close it.
 fn close_open_part(cx: &mut Decoder<'_>, at: Span, what: &str) {
     if let Some(i) = cx.pending.assembly.open_part {
-        let name = cx.pending.assembly.parts[i].name.clone();
-        let origin = cx.pending.assembly.parts[i].origin;
+        let name = cx.model.parts.list[i].name.clone();
+        let origin = cx.model.parts.list[i].origin;
         cx.emit(
             Diagnostic::error(
                 "tread::deck::unclosed_part",
@@ -276,6 +256,12 @@ fn assembly(b: &Block, cx: &mut Decoder<'_>) {
         );
     }
     cx.pending.assembly.assembly = Some(b.span);
+    if let Some(v) = b.value("NAME") {
+        cx.model
+            .parts
+            .assembly
+            .get_or_insert_with(|| v.text.clone());
+    }
     cx.scope.in_assembly = true;
 }
 
@@ -293,8 +279,8 @@ fn end_instance(b: &Block, cx: &mut Decoder<'_>) {
     }
 }
 
-fn read_placement(b: &Block, cx: &mut Decoder<'_>) -> Option<RigidMotion> {
-    let mut p = RigidMotion::default();
+fn read_placement(b: &Block, cx: &mut Decoder<'_>) -> Option<InstancePlacement> {
+    let mut p = InstancePlacement::default();
     let sources = cx.sources;
     let mut lines = b.data.iter();
     if let Some(line) = lines.next() {
@@ -324,8 +310,7 @@ fn read_placement(b: &Block, cx: &mut Decoder<'_>) -> Option<RigidMotion> {
             );
             return None;
         }
-        p.rotation = axis_angle(axis.map(|c| c / len), v[6].to_radians());
-        p.axis_point = [v[0], v[1], v[2]];
+        p.rotation = Some(v);
     }
     if let Some(extra) = lines.next() {
         cx.emit(
@@ -381,10 +366,10 @@ fn instance(b: &Block, cx: &mut Decoder<'_>) {
         );
         return;
     }
-    let Some(pi) = cx.pending.assembly.part_index(&pv.label_key()) else {
+    let Some(pi) = cx.model.parts.index_of(&pv.label_key()) else {
         let hint = did_you_mean(
             &pv.text,
-            cx.pending.assembly.parts.iter().map(|p| p.name.as_str()),
+            cx.model.parts.list.iter().map(|p| p.name.as_str()),
         )
         .map(|s| format!("did you mean {s}?"))
         .unwrap_or_else(|| "define the part with *PART ... *END PART before the assembly".into());
@@ -401,23 +386,8 @@ fn instance(b: &Block, cx: &mut Decoder<'_>) {
     let Some(placement) = read_placement(b, cx) else {
         return;
     };
-    let part = std::mem::replace(
-        &mut cx.pending.assembly.parts[pi],
-        PartDef {
-            name: String::new(),
-            key: String::new(),
-            origin: b.span,
-            mesh: Mesh::default(),
-            surfaces: Surfaces::default(),
-            sections: Vec::new(),
-            rebar: Vec::new(),
-            orientations: Vec::new(),
-            section_start: 0,
-            rebar_start: 0,
-            orientation_start: 0,
-            instanced: true,
-        },
-    );
+    // Taken out while its copy goes into the model, put back below.
+    let part = std::mem::take(&mut cx.model.parts.list[pi]);
     let span_of_labels = part
         .mesh
         .nodes
@@ -442,23 +412,34 @@ fn instance(b: &Block, cx: &mut Decoder<'_>) {
         );
     } else {
         cx.pending.assembly.next_label_offset = offset + span_of_labels;
-        place_instance(cx, &part, &key, &nv.text, offset, &placement, b.span);
+        place_instance(cx, &part, &key, &nv.text, offset, placement, b.span);
     }
-    let slot = &mut cx.pending.assembly.parts[pi];
-    *slot = part;
-    slot.instanced = true;
+    cx.model.parts.list[pi] = part;
+    if let Some(book) = cx.pending.assembly.parts.get_mut(pi) {
+        book.instanced = true;
+    }
 }
 
 fn place_instance(
     cx: &mut Decoder<'_>,
-    part: &PartDef,
+    part: &Part,
     key: &str,
     name: &str,
     label_offset: u32,
-    placement: &RigidMotion,
+    as_read: InstancePlacement,
     origin: Span,
 ) {
+    let placement = &as_read.motion();
     let global = |l: u32| INSTANCE_LABEL_BASE + label_offset + l;
+    let lens = |m: &crate::model::Model| InstanceCopies {
+        nsets: m.mesh.nsets.sets.len()..0,
+        elsets: m.mesh.elsets.sets.len()..0,
+        surfaces: m.surfaces.list.len()..0,
+        orientations: m.orientations.list.len()..0,
+        sections: m.sections.list.len()..0,
+        rebar: m.sections.rebar.len()..0,
+    };
+    let mut copies = lens(&cx.model);
     let mesh = &mut cx.model.mesh;
     let node_base = mesh.nodes.len() as u32;
     let elem_base = mesh.elements.len() as u32;
@@ -572,6 +553,13 @@ fn place_instance(
         }
         cx.model.sections.rebar.push(copy);
     }
+    let after = lens(&cx.model);
+    copies.nsets.end = after.nsets.start;
+    copies.elsets.end = after.elsets.start;
+    copies.surfaces.end = after.surfaces.start;
+    copies.orientations.end = after.orientations.start;
+    copies.sections.end = after.sections.start;
+    copies.rebar.end = after.rebar.start;
     let mesh = &mut cx.model.mesh;
     mesh.instances.add(Instance {
         name: name.to_string(),
@@ -580,6 +568,8 @@ fn place_instance(
         nodes: node_base..mesh.nodes.len() as u32,
         elements: elem_base..mesh.elements.len() as u32,
         label_offset,
+        placement: as_read,
+        copies,
         origin,
     });
 }
@@ -587,7 +577,7 @@ fn place_instance(
 /// End of the deck: a part still open is closed; parts never instanced are reported.
 pub fn finish(cx: &mut Decoder<'_>) {
     if let Some(i) = cx.pending.assembly.open_part {
-        let at = cx.pending.assembly.parts[i].origin;
+        let at = cx.model.parts.list[i].origin;
         close_open_part(cx, at, "the end of the deck");
     }
     let uninstanced: Vec<(String, Span)> = cx
@@ -595,8 +585,9 @@ pub fn finish(cx: &mut Decoder<'_>) {
         .assembly
         .parts
         .iter()
-        .filter(|p| !p.instanced)
-        .map(|p| (p.name.clone(), p.origin))
+        .zip(&cx.model.parts.list)
+        .filter(|(book, _)| !book.instanced)
+        .map(|(_, p)| (p.name.clone(), p.origin))
         .collect();
     for (name, origin) in uninstanced {
         cx.emit(

@@ -553,6 +553,23 @@ fn tie(b: &Block, cx: &mut Decoder<'_>) {
             return;
         }
     }
+    let formulation = b.value("TYPE").map(|v| {
+        if crate::deck::normalize::name_key(&v.text) == "SURFACETOSURFACE" {
+            cx.emit(
+                Diagnostic::warning(
+                    "tread::deck::tie_node_to_surface",
+                    "*TIE, TYPE=SURFACE TO SURFACE is computed node to surface by tread",
+                )
+                .with_label(v.span, "tied node to surface")
+                .with_help(
+                    "the tie holds the same nodes; stresses near the tie may differ from Abaqus's surface-to-surface averaging",
+                ),
+            );
+            "SURFACE TO SURFACE".to_string()
+        } else {
+            "NODE TO SURFACE".to_string()
+        }
+    });
     let tolerance = cx.param_real(b, "POSITIONTOLERANCE");
     if let (Some(t), Some(v)) = (tolerance, b.value("POSITIONTOLERANCE")) {
         if t <= 0.0 {
@@ -610,6 +627,9 @@ fn tie(b: &Block, cx: &mut Decoder<'_>) {
             master: None,
             position_tolerance: tolerance,
             adjust,
+            formulation: formulation.clone(),
+            no_rotation: b.has("NOROTATION"),
+            no_thickness: b.has("NOTHICKNESS"),
             origin: b.span,
             data: line.span,
         });

@@ -89,7 +89,7 @@ pub const SPECS: &[KeywordSpec] = &[
     KeywordSpec {
         name: "UNIAXIAL TEST DATA",
         placement: Placement::OptionOf(&["HYPERELASTIC"]),
-        params: &[param("SMOOTH", Int, "smoothing window (ignored)"), DEPENDENCIES],
+        params: &[param("SMOOTH", Int, "smoothing of the test points (not supported yet)"), DEPENDENCIES],
         open_params: false,
         data: "nominal stress, nominal strain (one pair per line)",
         doc: "Uniaxial test curve for *HYPERELASTIC, TEST DATA INPUT (Abaqus Keywords Reference, *UNIAXIAL TEST DATA).",
@@ -99,7 +99,7 @@ pub const SPECS: &[KeywordSpec] = &[
     KeywordSpec {
         name: "BIAXIAL TEST DATA",
         placement: Placement::OptionOf(&["HYPERELASTIC"]),
-        params: &[param("SMOOTH", Int, "smoothing window (ignored)"), DEPENDENCIES],
+        params: &[param("SMOOTH", Int, "smoothing of the test points (not supported yet)"), DEPENDENCIES],
         open_params: false,
         data: "nominal stress, nominal strain (one pair per line)",
         doc: "Equibiaxial test curve for *HYPERELASTIC, TEST DATA INPUT (Abaqus Keywords Reference, *BIAXIAL TEST DATA).",
@@ -109,7 +109,7 @@ pub const SPECS: &[KeywordSpec] = &[
     KeywordSpec {
         name: "PLANAR TEST DATA",
         placement: Placement::OptionOf(&["HYPERELASTIC"]),
-        params: &[param("SMOOTH", Int, "smoothing window (ignored)"), DEPENDENCIES],
+        params: &[param("SMOOTH", Int, "smoothing of the test points (not supported yet)"), DEPENDENCIES],
         open_params: false,
         data: "nominal stress, nominal strain (one pair per line)",
         doc: "Planar (pure shear) test curve for *HYPERELASTIC, TEST DATA INPUT (Abaqus Keywords Reference, *PLANAR TEST DATA).",
@@ -119,7 +119,7 @@ pub const SPECS: &[KeywordSpec] = &[
     KeywordSpec {
         name: "VOLUMETRIC TEST DATA",
         placement: Placement::OptionOf(&["HYPERELASTIC"]),
-        params: &[param("SMOOTH", Int, "smoothing window (ignored)"), param("VOLINF", Real, "volume ratio at zero pressure (ignored)"), DEPENDENCIES],
+        params: &[param("SMOOTH", Int, "smoothing of the test points (not supported yet)"), param("VOLINF", Real, "volume ratio of the volumetric data's reference (only 1, the default, is supported)"), DEPENDENCIES],
         open_params: false,
         data: "pressure, volume ratio J (one pair per line)",
         doc: "Volumetric test curve for *HYPERELASTIC, TEST DATA INPUT (Abaqus Keywords Reference, *VOLUMETRIC TEST DATA).",
@@ -776,6 +776,32 @@ fn test_data(b: &Block, cx: &mut Decoder<'_>, curve: Curve) {
             ),
         );
         return;
+    }
+    // SMOOTH smooths the test points before the fit and VOLINF sets the volume ratio the
+    // volumetric data are taken from (Abaqus Keywords Reference, *UNIAXIAL TEST DATA,
+    // *VOLUMETRIC TEST DATA): both change the fitted constants, and tread fits the points
+    // as given.
+    if let Some(p) = b.param("SMOOTH") {
+        cx.error_at(
+            p.span,
+            "tread::deck::not_supported",
+            format!("not supported yet: {}, SMOOTH=", b.display()),
+            "tread fits the test points as given, without smoothing",
+            "remove SMOOTH and give the points smoothed, or unsmoothed",
+        );
+        return;
+    }
+    if let Some(v) = b.value("VOLINF") {
+        if cx.param_real(b, "VOLINF") != Some(1.0) {
+            cx.error_at(
+                v.span,
+                "tread::deck::not_supported",
+                format!("not supported yet: {}, VOLINF= other than 1", b.display()),
+                "tread takes the volume ratios as given (relative to the unloaded volume)",
+                "remove VOLINF and give the volume ratios relative to the unloaded volume",
+            );
+            return;
+        }
     }
     let sources = cx.sources;
     let what = if matches!(curve, Curve::Volumetric) {

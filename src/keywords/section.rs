@@ -37,7 +37,7 @@ pub const SPECS: &[KeywordSpec] = &[
             required("MATERIAL", Label, "name of the material"),
             param("ORIENTATION", Label, "local material directions (*ORIENTATION name)"),
             param("CONTROLS", Label, "section controls (hourglass, distortion) name"),
-            param("OFFSET", Real, "CalculiX: offset of plane-stress mid-plane (ignored)"),
+            param("OFFSET", Real, "CalculiX: offset of the mid-plane of expanded plane elements (only 0, the default, is supported)"),
         ],
         open_params: false,
         data: "thickness (length; plane elements only, default 1)",
@@ -213,6 +213,20 @@ fn solid_section(b: &Block, cx: &mut Decoder<'_>) {
     let (Some(elset), Some(material)) = (name_ref(b, "ELSET"), material_ref(b, "MATERIAL")) else {
         return;
     };
+    // CalculiX: OFFSET moves the mid-plane of plane elements expanded into solids; zero is
+    // the default and changes nothing, any other value moves the elements.
+    if let Some(v) = b.value("OFFSET") {
+        if cx.param_real(b, "OFFSET") != Some(0.0) {
+            cx.error_at(
+                v.span,
+                "tread::deck::not_supported",
+                "not supported yet: *SOLID SECTION, OFFSET= other than 0",
+                "tread does not offset the section's mid-plane",
+                "remove OFFSET (or give 0), and place the nodes where the elements are",
+            );
+            return;
+        }
+    }
     let sources = cx.sources;
     let fields = b.all_fields(sources);
     let thickness = match fields.first() {
@@ -256,6 +270,7 @@ fn membrane_section(b: &Block, cx: &mut Decoder<'_>) {
             material,
             orientation: name_ref(b, "ORIENTATION"),
             thickness,
+            poisson: b.value("POISSON").and_then(|v| parse_f64(&v.text)),
         },
     );
 }

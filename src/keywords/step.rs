@@ -55,7 +55,7 @@ pub const SPECS: &[KeywordSpec] = &[
         placement: Placement::Step,
         params: &[
             param("DIRECT", Flag, "fixed increments of the initial size"),
-            param("SOLVER", Text, "CalculiX linear solver choice (read, not used)"),
+            param("SOLVER", Text, "CalculiX linear solver choice (ignored with a warning: tread's own solver)"),
             param("STABILIZE", Real, "automatic stabilization (not supported yet)"),
         ],
         open_params: false,
@@ -387,6 +387,17 @@ fn incrementation(b: &Block, cx: &mut Decoder<'_>) -> Incrementation {
 }
 
 fn static_(b: &Block, cx: &mut Decoder<'_>) {
+    if let Some(p) = b.param("SOLVER") {
+        // A choice of linear solver changes how, not what, is computed.
+        cx.emit(
+            Diagnostic::warning(
+                "tread::deck::solver_choice_ignored",
+                "*STATIC, SOLVER= is ignored: tread solves with its own sparse direct solver",
+            )
+            .with_label(p.span, "ignored")
+            .with_help("remove SOLVER=; the solution does not depend on it"),
+        );
+    }
     if let Some(p) = b.param("STABILIZE") {
         not_supported(
             cx,

@@ -142,6 +142,14 @@ pub struct Tie {
     pub position_tolerance: Option<f64>,
     /// `ADJUST=YES` (default): slave nodes are moved onto the master surface.
     pub adjust: bool,
+    /// `TYPE=` as given (`SURFACE TO SURFACE` or `NODE TO SURFACE`; None: not given). tread
+    /// ties node to surface whatever it says (a warning for SURFACE TO SURFACE); kept so
+    /// that a written deck asks Abaqus for the same formulation.
+    pub formulation: Option<String>,
+    /// `NO ROTATION`, `NO THICKNESS`: no effect on solid nodes (no rotations, no shells);
+    /// kept to be written back.
+    pub no_rotation: bool,
+    pub no_thickness: bool,
     /// The `*TIE` line.
     pub origin: Span,
     /// The data line naming the surfaces.

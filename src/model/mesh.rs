@@ -271,6 +271,10 @@ pub struct Instance {
     pub nodes: std::ops::Range<NodeIx>,
     pub elements: std::ops::Range<ElemIx>,
     pub label_offset: u32,
+    /// The data lines as read (translation, rotation axis and angle).
+    pub placement: super::part::Placement,
+    /// The model's entries that are this instance's copies of the part's definitions.
+    pub copies: super::part::InstanceCopies,
     /// The `*INSTANCE` keyword line.
     pub origin: Span,
 }
@@ -321,14 +325,27 @@ impl Instances {
 
     /// The instance a node index belongs to (ranges are sorted: instances are appended).
     pub fn of_node(&self, n: NodeIx) -> Option<&Instance> {
-        let i = self.list.partition_point(|x| x.nodes.end <= n);
-        self.list.get(i).filter(|x| x.nodes.contains(&n))
+        self.position_of_node(n).map(|i| &self.list[i])
     }
 
     /// The instance an element index belongs to.
     pub fn of_element(&self, e: ElemIx) -> Option<&Instance> {
+        self.position_of_element(e).map(|i| &self.list[i])
+    }
+
+    /// Index into `list` of the instance a node index belongs to.
+    pub fn position_of_node(&self, n: NodeIx) -> Option<usize> {
+        let i = self.list.partition_point(|x| x.nodes.end <= n);
+        self.list.get(i).filter(|x| x.nodes.contains(&n)).map(|_| i)
+    }
+
+    /// Index into `list` of the instance an element index belongs to.
+    pub fn position_of_element(&self, e: ElemIx) -> Option<usize> {
         let i = self.list.partition_point(|x| x.elements.end <= e);
-        self.list.get(i).filter(|x| x.elements.contains(&e))
+        self.list
+            .get(i)
+            .filter(|x| x.elements.contains(&e))
+            .map(|_| i)
     }
 }
 

@@ -6,7 +6,8 @@
 //! (rigid bodies, couplings, equations, embedded elements), [`material`] (materials and
 //! their behaviours), [`section`] (sections, rebar, springs, dashpots, masses),
 //! [`interaction`] (contact pairs, surface interactions), [`cavity`] (fluid cavities),
-//! [`amplitude`], [`step`] (steps, procedures, boundary conditions, loads, output requests),
+//! [`part`] (parts and the assembly as given), [`amplitude`], [`step`] (steps, procedures,
+//! boundary conditions, loads, output requests),
 //! and [`validate`] (cross-reference checks).
 
 pub mod amplitude;
@@ -21,6 +22,7 @@ pub mod material;
 pub mod mesh;
 pub mod orientation;
 pub mod output;
+pub mod part;
 pub mod section;
 pub mod step;
 pub mod surface;
@@ -37,6 +39,8 @@ pub struct Model {
     /// `*PARAMETER` values in force (after command-line overrides), in definition order.
     pub parameters: Vec<(String, Value)>,
     pub mesh: mesh::Mesh,
+    /// The parts and the assembly as the deck gave them (the mesh holds their instances).
+    pub parts: part::Parts,
     pub surfaces: surface::Surfaces,
     pub orientations: orientation::Orientations,
     pub constraints: constraint::Constraints,

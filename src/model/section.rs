@@ -85,6 +85,9 @@ pub enum SectionKind {
         material: MaterialRef,
         orientation: Option<NameRef>,
         thickness: Constant,
+        /// `POISSON=`: the effective Poisson's ratio of the thickness change (Abaqus default
+        /// 0.5); kept to be written back, tread's membranes carry rebar only.
+        poisson: Option<f64>,
     },
     /// `*SURFACE SECTION`: surface elements, optionally with an areal density
     /// (mass/length²), typically carrying rebar layers.

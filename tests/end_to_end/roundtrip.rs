@@ -504,3 +504,266 @@ fn check_writes_the_flat_deck() {
     assert!(!diags.has_errors());
     assert!(compare::same_model(&original, &flat));
 }
+
+// ----- parts and instances --------------------------------------------------------------------
+
+/// One part: a hexahedron (element set Body, node sets Bottom and Top, surface Face), a
+/// membrane on its top face when `skin`, a set with a quoted name, labels from `base`; its solid section inside the
+/// part when `section_here` (else the assembly gives it per instance), an orientation in
+/// the part when `oriented`.
+fn part_text(name: &str, base: usize, skin: bool, section_here: bool, oriented: bool) -> String {
+    let n = |i: usize| base + i;
+    let mut s = format!("*PART, NAME={name}\n*NODE\n");
+    let corners = [
+        [0., 0., 0.],
+        [1., 0., 0.],
+        [1., 1., 0.],
+        [0., 1., 0.],
+        [0., 0., 1.],
+        [1., 0., 1.],
+        [1., 1., 1.],
+        [0., 1., 1.],
+    ];
+    for (i, x) in corners.iter().enumerate() {
+        s.push_str(&format!(
+            "{}, {:?}, {:?}, {:?}\n",
+            n(i + 1),
+            x[0],
+            x[1],
+            x[2]
+        ));
+    }
+    s.push_str(&format!(
+        "*ELEMENT, TYPE=C3D8, ELSET=Body\n{}, {}\n",
+        n(1),
+        (1..=8)
+            .map(|i| n(i).to_string())
+            .collect::<Vec<_>>()
+            .join(", ")
+    ));
+    if skin {
+        s.push_str(&format!(
+            "*ELEMENT, TYPE=M3D4, ELSET=Skin\n{}, {}, {}, {}, {}\n*MEMBRANE SECTION, ELSET=Skin, MATERIAL=Rubber\n0.5\n",
+            n(2),
+            n(5),
+            n(6),
+            n(7),
+            n(8)
+        ));
+    }
+    s.push_str(&format!(
+        "*NSET, NSET=Bottom\n{}, {}, {}, {}\n*NSET, NSET=TopNodes\n{}, {}, {}, {}\n*NSET, NSET=\"Mid nodes\"\n{}\n*SURFACE, NAME=Face\nBody, S2\n",
+        n(1),
+        n(2),
+        n(3),
+        n(4),
+        n(5),
+        n(6),
+        n(7),
+        n(8),
+        n(5)
+    ));
+    let orientation = if oriented {
+        s.push_str("*ORIENTATION, NAME=Plies\n1., 0., 0., 0., 1., 0.\n");
+        ", ORIENTATION=Plies"
+    } else {
+        ""
+    };
+    if section_here {
+        s.push_str(&format!(
+            "*SOLID SECTION, ELSET=Body, MATERIAL=Rubber{orientation}\n"
+        ));
+    }
+    s.push_str("*END PART\n");
+    s
+}
+
+/// Random parts and instances: one or two parts (random labels, membranes, sections inside
+/// or outside the part, orientations), one to three instances of them with random
+/// translations and rotations, assembly-level nodes, elements and sets naming `Instance.SET`
+/// and `Instance.label`, some defined between the instances, and a step on them.
+fn assembly_strategy() -> impl Strategy<Value = String> {
+    let placement = (
+        prop::collection::vec(real(-10.0, 10.0), 3),
+        any::<bool>(),
+        prop::collection::vec(real(-2.0, 2.0), 6),
+        real(-180.0, 360.0),
+    );
+    (
+        hyperelastic(),
+        prop::collection::vec((any::<bool>(), any::<bool>(), any::<bool>(), any::<bool>()), 1..3),
+        prop::collection::vec((0usize..2, placement), 1..4),
+        (0usize..3, any::<bool>()),
+        (procedure(), step_body()),
+    )
+        .prop_map(|(hyper, parts, instances, (between, mass), (proc_, body))| {
+            const NAMES: [&str; 3] = ["Tire-1", "rim", "Wheel_3"];
+            let mut s = String::from("*HEADING\nrandom assembly\n");
+            for (p, (sparse, skin, section_here, oriented)) in parts.iter().enumerate() {
+                let base = if *sparse { 1000 * (p + 1) } else { 0 };
+                s.push_str(&part_text(&format!("P{p}"), base, *skin, *section_here, *oriented));
+            }
+            s.push_str("*ASSEMBLY, NAME=Assembly\n");
+            let mut placed = Vec::new();
+            for (k, (pick, (t, rotate, ab, angle))) in instances.iter().enumerate() {
+                let p = pick % parts.len();
+                if k == between && k > 0 {
+                    // Assembly-level definitions between two instances.
+                    s.push_str(&format!(
+                        "*NODE\n1, 0., 0., 5.\n*NSET, NSET=Early\n1, {}.Bottom\n",
+                        NAMES[0]
+                    ));
+                }
+                s.push_str(&format!(
+                    "*INSTANCE, NAME={}, PART=p{p}\n{:?}, {:?}, {:?}\n",
+                    NAMES[k], t[0], t[1], t[2]
+                ));
+                if *rotate {
+                    let b = [ab[0] + 1.0 + ab[3].abs(), ab[1], ab[2] + ab[4]];
+                    s.push_str(&format!(
+                        "{:?}, {:?}, {:?}, {:?}, {:?}, {:?}, {angle:?}\n",
+                        ab[0], ab[1], ab[2], b[0], b[1], b[2]
+                    ));
+                }
+                s.push_str("*END INSTANCE\n");
+                placed.push((NAMES[k], p));
+            }
+            if !(between > 0 && between < instances.len()) {
+                s.push_str("*NODE\n1, 0., 0., 5.\n");
+            }
+            let each = |set: &str| {
+                placed
+                    .iter()
+                    .map(|(n, _)| format!("{n}.{set}"))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            };
+            let (first, p0) = placed[0];
+            let base0 = if parts[p0].0 { 1000 * (p0 + 1) } else { 0 };
+            s.push_str(&format!(
+                "*NSET, NSET=BASE\n{}\n*NSET, NSET=TOP\n{}\n*NSET, NSET=ALL\n1, {first}.{}, {}\n*ELSET, ELSET=SOLID\n{}\n*SURFACE, NAME=TOPFACE, TYPE=ELEMENT\n{first}.Body, S2\n",
+                each("Bottom"),
+                each("TopNodes"),
+                base0 + 3,
+                each("Bottom"),
+                each("Body"),
+            ));
+            if mass {
+                s.push_str("*ELEMENT, TYPE=MASS, ELSET=PT\n1, 1\n");
+            }
+            s.push_str("*END ASSEMBLY\n");
+            for (n, p) in &placed {
+                if !parts[*p].2 {
+                    s.push_str(&format!("*SOLID SECTION, ELSET={n}.Body, MATERIAL=Rubber\n"));
+                }
+            }
+            if mass {
+                s.push_str("*MASS, ELSET=PT\n0.5\n");
+            }
+            s.push_str(&format!(
+                "*MATERIAL, NAME=Rubber\n{hyper}*DENSITY\n1e-9\n*AMPLITUDE, NAME=A0\n0., 0., 1., 1.\n*AMPLITUDE, NAME=a1\n0., 0., 1., 1.\n"
+            ));
+            s.push_str(&format!("*STEP, NAME=Load, NLGEOM\n{proc_}{body}*END STEP\n"));
+            s
+        })
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(32))]
+    /// Requirement (deck-language issue, robustness): a model read from parts and instances
+    /// (random parts, placements, part-level sets, sections and orientations, assembly-level
+    /// sets naming `Instance.SET` and `Instance.label`) is written with its parts and
+    /// instances and reads back to the same model: same labels, same instance table.
+    #[test]
+    fn instance_decks_read_back_identically(text in assembly_strategy()) {
+        assert_round_trip(&text)?;
+        let model = load(&text);
+        prop_assert!(!model.mesh.instances.is_empty());
+        let written = write_deck(&model);
+        prop_assert!(written.contains("*INSTANCE, NAME=") && written.contains("*END ASSEMBLY"), "{}", written);
+    }
+}
+
+// ----- parameters read: refused, warned about, or kept ------------------------------------------
+
+/// The diagnostic codes of a deck, with their severities.
+fn codes(text: &str) -> Vec<(String, bool)> {
+    let (_, _, diags) = tread::load_text(
+        Path::new("params.inp"),
+        text,
+        &tread::ReadOptions::default(),
+    );
+    diags
+        .diagnostics
+        .iter()
+        .map(|d| {
+            (
+                d.code.to_string(),
+                matches!(d.severity, tread::diag::Severity::Error),
+            )
+        })
+        .collect()
+}
+
+const CUBE: &str = "*NODE\n1, 0., 0., 0.\n2, 1., 0., 0.\n3, 1., 1., 0.\n4, 0., 1., 0.\n5, 0., 0., 1.\n6, 1., 0., 1.\n7, 1., 1., 1.\n8, 0., 1., 1.\n*ELEMENT, TYPE=C3D8, ELSET=E\n1, 1, 2, 3, 4, 5, 6, 7, 8\n*ELEMENT, TYPE=M3D4, ELSET=SKIN\n2, 5, 6, 7, 8\n*MATERIAL, NAME=R\n*HYPERELASTIC, NEO HOOKE\n0.5, 0.001\n*MEMBRANE SECTION, ELSET=SKIN, MATERIAL=R\n0.1\n";
+
+/// Requirement (deck-language issue: a parameter parsed but not executed is refused where it
+/// changes what Abaqus computes, a warning where it is harmless): `*SOLID SECTION, OFFSET=`
+/// other than 0, test data `SMOOTH=` and `VOLINF=` other than 1 are "not supported yet" at
+/// their line; `*STATIC, SOLVER=` and `*TIE, TYPE=SURFACE TO SURFACE` are warnings; the
+/// defaults (OFFSET=0, VOLINF=1) are accepted.
+#[test]
+fn parameters_that_change_results_are_refused_and_harmless_ones_warned() {
+    let refused = |extra: &str| {
+        let c = codes(&format!("{CUBE}{extra}"));
+        c.iter()
+            .any(|(code, error)| code == "tread::deck::not_supported" && *error)
+    };
+    assert!(refused("*SOLID SECTION, ELSET=E, MATERIAL=R, OFFSET=0.5\n"));
+    assert!(!refused("*SOLID SECTION, ELSET=E, MATERIAL=R, OFFSET=0\n"));
+    let fit = "*MATERIAL, NAME=F\n*HYPERELASTIC, NEO HOOKE, TEST DATA INPUT\n";
+    assert!(refused(&format!(
+        "*SOLID SECTION, ELSET=E, MATERIAL=R\n{fit}*UNIAXIAL TEST DATA, SMOOTH=3\n0.1, 0.1\n0.2, 0.2\n"
+    )));
+    assert!(refused(&format!(
+        "*SOLID SECTION, ELSET=E, MATERIAL=R\n{fit}*UNIAXIAL TEST DATA\n0.1, 0.1\n0.2, 0.2\n*VOLUMETRIC TEST DATA, VOLINF=0.98\n1., 0.99\n2., 0.98\n"
+    )));
+    assert!(!refused(&format!(
+        "*SOLID SECTION, ELSET=E, MATERIAL=R\n{fit}*UNIAXIAL TEST DATA\n0.1, 0.1\n0.2, 0.2\n*VOLUMETRIC TEST DATA, VOLINF=1.0\n1., 0.99\n2., 0.98\n"
+    )));
+    let warned = |extra: &str, want: &str| {
+        let c = codes(&format!(
+            "{CUBE}*SOLID SECTION, ELSET=E, MATERIAL=R\n{extra}"
+        ));
+        assert!(c.iter().all(|(_, error)| !error), "{c:?}");
+        c.iter().any(|(code, _)| code == want)
+    };
+    assert!(warned(
+        "*STEP\n*STATIC, SOLVER=PARDISO\n0.1, 1.\n*END STEP\n",
+        "tread::deck::solver_choice_ignored"
+    ));
+    assert!(warned(
+        "*SURFACE, NAME=A, TYPE=ELEMENT\nE, S2\n*SURFACE, NAME=B, TYPE=ELEMENT\nSKIN, SPOS\n*TIE, NAME=T, TYPE=SURFACE TO SURFACE\nB, A\n",
+        "tread::deck::tie_node_to_surface"
+    ));
+}
+
+/// Requirement: the parameters a user expects to survive a flatten are kept and written
+/// back: `*TIE, TYPE=/NO ROTATION/NO THICKNESS`, `*MEMBRANE SECTION, POISSON=`.
+#[test]
+fn kept_parameters_are_written_back() {
+    let text = format!(
+        "{CUBE}*SOLID SECTION, ELSET=E, MATERIAL=R\n*SURFACE, NAME=A, TYPE=ELEMENT\nE, S2\n*SURFACE, NAME=B, TYPE=ELEMENT\nSKIN, SPOS\n*TIE, NAME=T, TYPE=NODE TO SURFACE, NO ROTATION, NO THICKNESS\nB, A\n"
+    )
+    .replace(
+        "*MEMBRANE SECTION, ELSET=SKIN, MATERIAL=R",
+        "*MEMBRANE SECTION, ELSET=SKIN, MATERIAL=R, POISSON=0.3",
+    );
+    assert_round_trip(&text).expect("round trip");
+    let written = write_deck(&load(&text));
+    assert!(
+        written.contains("TYPE=NODE TO SURFACE, NO ROTATION, NO THICKNESS"),
+        "{written}"
+    );
+    assert!(written.contains("POISSON=0.3"), "{written}");
+}

@@ -143,6 +143,15 @@ pub fn write_constraints(w: &Writer<'_>, s: &mut String) {
         if !t.adjust {
             s.push_str(", ADJUST=NO");
         }
+        if let Some(f) = &t.formulation {
+            let _ = write!(s, ", TYPE={f}");
+        }
+        if t.no_rotation {
+            s.push_str(", NO ROTATION");
+        }
+        if t.no_thickness {
+            s.push_str(", NO THICKNESS");
+        }
         s.push('\n');
         // A tie whose surfaces did not resolve was reported; the model keeps nothing of it.
         if let (Some(slave), Some(master)) = (t.slave, t.master) {

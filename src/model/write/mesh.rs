@@ -1,20 +1,19 @@
 //! Heading, `*PARAMETER` table, nodes, elements (one `*ELEMENT` block per run of equal
 //! types) and node and element sets (members listed, in set order).
 //!
-//! Part instances are written flat: their nodes and elements get fresh labels after the
-//! largest assembly-level label ([`super::Writer::new`]), and their sets, surfaces and
-//! sections keep their `Instance.NAME` names. The instance table itself (`Mesh::instances`)
-//! is a loss: the written deck has no `*PART`/`*INSTANCE`.
+//! Only the writer's window is written: the whole mesh of a flat model; the definitions
+//! between two instances when the [`super::assembly`] writer calls it. [`write_mesh_deck`]
+//! writes part instances flat (renumbered labels, [`super::Writer::flat`]).
 
-use super::{name, Writer};
-use crate::model::mesh::Sets;
+use super::{name, Label, Writer};
+use crate::model::mesh::Set;
 use crate::model::Model;
 use std::fmt::Write;
 
 /// Deck text of the model's heading and mesh. Coordinates are written with 17 significant
 /// digits, so that they read back bit for bit.
 pub fn write_mesh_deck(model: &Model) -> String {
-    let w = Writer::new(model);
+    let w = Writer::flat(model);
     let mut s = String::new();
     write_heading(&w, &mut s);
     write_mesh(&w, &mut s);
@@ -50,9 +49,11 @@ pub fn write_parameters(w: &Writer<'_>, s: &mut String) {
 
 pub fn write_mesh(w: &Writer<'_>, s: &mut String) {
     let mesh = &w.model.mesh;
-    if !mesh.nodes.is_empty() {
+    let win = &w.window;
+    if !win.nodes.is_empty() {
         s.push_str("*NODE\n");
-        for (i, x) in mesh.nodes.coords.iter().enumerate() {
+        for i in win.nodes.clone() {
+            let x = mesh.nodes.coords[i];
             let _ = writeln!(
                 s,
                 "{}, {:?}, {:?}, {:?}",
@@ -65,11 +66,11 @@ pub fn write_mesh(w: &Writer<'_>, s: &mut String) {
     }
     // One *ELEMENT block per run of equal types, in definition order.
     let els = &mesh.elements;
-    let mut e = 0;
-    while e < els.len() {
+    let mut e = win.elements.start;
+    while e < win.elements.end {
         let ty = els.types[e];
         let _ = writeln!(s, "*ELEMENT, TYPE={}", ty.name());
-        while e < els.len() && els.types[e] == ty {
+        while e < win.elements.end && els.types[e] == ty {
             let _ = write!(s, "{}", w.element(e as u32));
             for (k, &n) in els.nodes(e as u32).iter().enumerate() {
                 // Abaqus data lines hold at most 16 entries: continue after a comma.
@@ -84,12 +85,16 @@ pub fn write_mesh(w: &Writer<'_>, s: &mut String) {
             e += 1;
         }
     }
-    write_sets(s, "NSET", &mesh.nsets, |m| w.node(m));
-    write_sets(s, "ELSET", &mesh.elsets, |m| w.element(m));
+    write_sets(s, "NSET", &mesh.nsets.sets[win.nsets.clone()], |m| {
+        w.node(m)
+    });
+    write_sets(s, "ELSET", &mesh.elsets.sets[win.elsets.clone()], |m| {
+        w.element(m)
+    });
 }
 
-fn write_sets(s: &mut String, kw: &str, sets: &Sets, label: impl Fn(u32) -> u32) {
-    for set in &sets.sets {
+fn write_sets<'w>(s: &mut String, kw: &str, sets: &[Set], label: impl Fn(u32) -> Label<'w>) {
+    for set in sets {
         let _ = writeln!(s, "*{kw}, {kw}={}", name(&set.name, &set.key));
         for chunk in set.members.chunks(16) {
             let line: Vec<String> = chunk.iter().map(|&m| label(m).to_string()).collect();

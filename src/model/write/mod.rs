@@ -21,6 +21,7 @@
 //! never held them.
 
 pub mod amplitude;
+pub mod assembly;
 pub mod cavity;
 pub mod compare;
 pub mod constraint;
@@ -40,15 +41,20 @@ use crate::deck::normalize::label_key;
 
 /// Deck text of the whole model: heading, parameters, mesh, surfaces, orientations,
 /// constraints, materials, sections, interactions, fluid cavities, amplitudes, model history
-/// data and the steps.
+/// data and the steps. A model read from parts and instances is written with the same
+/// `*PART`s, `*ASSEMBLY` and `*INSTANCE`s ([`assembly`]), so that its labels and instance
+/// table read back as they were.
 pub fn write_deck(model: &Model) -> String {
-    let w = Writer::new(model);
+    let mut w = Writer::new(model);
     let mut s = String::new();
     mesh::write_heading(&w, &mut s);
     mesh::write_parameters(&w, &mut s);
-    mesh::write_mesh(&w, &mut s);
-    surface::write_surfaces(&w, &mut s);
-    surface::write_orientations(&w, &mut s);
+    if model.parts.is_empty() {
+        write_mesh_level(&w, &mut s);
+    } else {
+        assembly::write_parts(&w, &mut s);
+        assembly::write_assembly(&mut w, &mut s);
+    }
     constraint::write_constraints(&w, &mut s);
     material::write_materials(&w, &mut s);
     section::write_sections(&w, &mut s);
@@ -58,6 +64,14 @@ pub fn write_deck(model: &Model) -> String {
     step::write_model_history(&w, &mut s);
     step::write_steps(&w, &mut s);
     s
+}
+
+/// The definitions whose order among each other the model keeps, and which part instances
+/// interleave: nodes, elements, sets, surfaces, orientations (within the writer's window).
+fn write_mesh_level(w: &Writer<'_>, s: &mut String) {
+    mesh::write_mesh(w, s);
+    surface::write_surfaces(w, s);
+    surface::write_orientations(w, s);
 }
 
 /// [`write_deck`], checked: the text is read back (as the file `path`, which names it in
@@ -77,31 +91,124 @@ pub fn write_verified_deck(model: &Model, path: &std::path::Path) -> Result<Stri
     }
 }
 
-/// The model being written, with the labels the written deck gives its nodes and elements.
+/// The model being written: the labels the written deck gives its nodes and elements, and
+/// the window of the model's lists the area writers write (all of each list, except while
+/// the [`assembly`] writer writes the definitions between two instances).
 pub struct Writer<'m> {
     pub model: &'m Model,
-    node_labels: Vec<u32>,
-    element_labels: Vec<u32>,
+    /// For each instance, its name as written (`Name.17` refers to its nodes and elements).
+    instance_names: Vec<String>,
+    /// Labels of a flat deck: instance nodes and elements renumbered ([`Writer::flat`]).
+    flat: Option<(Vec<u32>, Vec<u32>)>,
+    pub window: Window,
+}
+
+/// Index ranges of the model's lists an area writer writes.
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct Window {
+    pub nodes: std::ops::Range<usize>,
+    pub elements: std::ops::Range<usize>,
+    pub nsets: std::ops::Range<usize>,
+    pub elsets: std::ops::Range<usize>,
+    pub surfaces: std::ops::Range<usize>,
+    pub orientations: std::ops::Range<usize>,
+    pub sections: std::ops::Range<usize>,
+    pub rebar: std::ops::Range<usize>,
+}
+
+impl Window {
+    /// Every entry of every list.
+    pub fn all(model: &Model) -> Self {
+        Window {
+            nodes: 0..model.mesh.nodes.len(),
+            elements: 0..model.mesh.elements.len(),
+            nsets: 0..model.mesh.nsets.sets.len(),
+            elsets: 0..model.mesh.elsets.sets.len(),
+            surfaces: 0..model.surfaces.list.len(),
+            orientations: 0..model.orientations.list.len(),
+            sections: 0..model.sections.list.len(),
+            rebar: 0..model.sections.rebar.len(),
+        }
+    }
+}
+
+/// A node or element label as a data field: a label, or `Instance.label` for one of a part
+/// instance.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Label<'w> {
+    Plain(u32),
+    Qualified(&'w str, u32),
+}
+
+impl std::fmt::Display for Label<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Label::Plain(l) => write!(f, "{l}"),
+            Label::Qualified(instance, l) => write!(f, "{instance}.{l}"),
+        }
+    }
 }
 
 impl<'m> Writer<'m> {
-    /// Labels are the model's, except those of part instances (generated labels above
-    /// `INSTANCE_LABEL_BASE`, which a flat deck cannot hold): these are renumbered after the
-    /// largest assembly-level label, in index order.
+    /// The model's own labels; nodes and elements of part instances as `Instance.label`.
     pub fn new(model: &'m Model) -> Self {
         Writer {
             model,
-            node_labels: flat_labels(&model.mesh.nodes.labels),
-            element_labels: flat_labels(&model.mesh.elements.labels),
+            instance_names: model
+                .mesh
+                .instances
+                .list
+                .iter()
+                .map(|i| name(&i.name, &i.key))
+                .collect(),
+            flat: None,
+            window: Window::all(model),
         }
     }
 
-    pub fn node(&self, n: NodeIx) -> u32 {
-        self.node_labels[n as usize]
+    /// Labels for a flat deck (no `*INSTANCE`): those of part instances (generated labels
+    /// above `INSTANCE_LABEL_BASE`, which a deck cannot hold) are renumbered after the
+    /// largest assembly-level label, in index order.
+    pub fn flat(model: &'m Model) -> Self {
+        Writer {
+            flat: Some((
+                flat_labels(&model.mesh.nodes.labels),
+                flat_labels(&model.mesh.elements.labels),
+            )),
+            ..Writer::new(model)
+        }
     }
 
-    pub fn element(&self, e: ElemIx) -> u32 {
-        self.element_labels[e as usize]
+    pub fn node(&self, n: NodeIx) -> Label<'_> {
+        let mesh = &self.model.mesh;
+        if let Some((nodes, _)) = &self.flat {
+            return Label::Plain(nodes[n as usize]);
+        }
+        self.label(
+            mesh.nodes.labels[n as usize],
+            mesh.instances.position_of_node(n),
+        )
+    }
+
+    pub fn element(&self, e: ElemIx) -> Label<'_> {
+        let mesh = &self.model.mesh;
+        if let Some((_, elements)) = &self.flat {
+            return Label::Plain(elements[e as usize]);
+        }
+        self.label(
+            mesh.elements.labels[e as usize],
+            mesh.instances.position_of_element(e),
+        )
+    }
+
+    fn label(&self, label: u32, instance: Option<usize>) -> Label<'_> {
+        match instance {
+            Some(k) => Label::Qualified(
+                &self.instance_names[k],
+                self.model.mesh.instances.list[k].local_label(label),
+            ),
+            None => Label::Plain(label),
+        }
     }
 
     /// A node reference as a data field: the label or the set's name.

@@ -25,7 +25,7 @@ fn c(x: &Option<Constant>) -> String {
 }
 
 pub fn write_sections(w: &Writer<'_>, s: &mut String) {
-    for section in &w.model.sections.list {
+    for section in &w.model.sections.list[w.window.sections.clone()] {
         let elset = r(&section.elset);
         match &section.kind {
             SectionKind::Solid {
@@ -50,6 +50,7 @@ pub fn write_sections(w: &Writer<'_>, s: &mut String) {
                 material,
                 orientation,
                 thickness,
+                poisson,
             } => {
                 let _ = write!(
                     s,
@@ -57,6 +58,9 @@ pub fn write_sections(w: &Writer<'_>, s: &mut String) {
                     r(&material.name)
                 );
                 opt_param(s, "ORIENTATION", orientation);
+                if let Some(nu) = poisson {
+                    let _ = write!(s, ", POISSON={}", num(*nu));
+                }
                 let _ = writeln!(s, "\n{}", num(thickness.value));
             }
             SectionKind::Surface { density } => {
@@ -100,7 +104,7 @@ pub fn write_sections(w: &Writer<'_>, s: &mut String) {
             }
         }
     }
-    for rebar in &w.model.sections.rebar {
+    for rebar in &w.model.sections.rebar[w.window.rebar.clone()] {
         let host = match rebar.host {
             RebarHost::Continuum => "CONTINUUM",
             RebarHost::Shell => "SHELL",
