@@ -28,6 +28,9 @@ pub fn same_model(a: &Model, b: &Model) -> bool {
 
 /// Where two renderings first differ, with some context of each (None when equal).
 pub fn first_difference(a: &str, b: &str) -> Option<String> {
+    if a == b {
+        return None;
+    }
     let i = a
         .bytes()
         .zip(b.bytes())
@@ -53,26 +56,64 @@ pub fn first_difference(a: &str, b: &str) -> Option<String> {
 
 const SPAN: &str = "Span { file: FileId(";
 const MASK: char = '§';
+/// Fields whose `None` means "no deck position" (masked like a span).
+const SPAN_FIELDS: [&str; 4] = ["span: ", "origin: ", "procedure_origin: ", "end: "];
 
+/// One pass over the rendering: every `Span { .. }` and `Some(Span { .. })` becomes `§`,
+/// `None` in a span field (`span`, `origin`, `procedure_origin`, `end`; matched as the end
+/// of the field name, like `xend`) becomes `§`, and a run `§, §, …` becomes one `§`.
 fn mask_spans(text: &str) -> String {
     let mut out = String::with_capacity(text.len() / 2);
-    let mut rest = text;
-    while let Some(i) = rest.find(SPAN) {
-        out.push_str(&rest[..i]);
-        let after = &rest[i..];
-        let end = after.find(" }").map_or(after.len(), |j| j + 2);
-        out.push(MASK);
-        rest = &after[end..];
+    // Byte offsets into `text`: where copying resumes, and the next of each pattern
+    // (each searched for again only once passed, so the pass stays linear).
+    let mut at = 0;
+    let find = |pattern: &str, from: usize| text[from..].find(pattern).map(|i| from + i);
+    let mut next_span = find(SPAN, 0);
+    let mut next_none = find("None", 0);
+    loop {
+        let (i, is_span) = match (next_span, next_none) {
+            (None, None) => break,
+            (Some(i), None) => (i, true),
+            (None, Some(j)) => (j, false),
+            (Some(i), Some(j)) => (i.min(j), i < j),
+        };
+        out.push_str(&text[at..i]);
+        if is_span {
+            let after = &text[i..];
+            let mut end = after.find(" }").map_or(after.len(), |j| j + 2);
+            // `Some(Span { .. })` is masked whole.
+            if out.ends_with("Some(") && after[end..].starts_with(')') {
+                out.truncate(out.len() - "Some(".len());
+                end += 1;
+            }
+            push_mask(&mut out);
+            at = i + end;
+        } else {
+            if SPAN_FIELDS.iter().any(|f| out.ends_with(f)) {
+                push_mask(&mut out);
+            } else {
+                out.push_str("None");
+            }
+            at = i + "None".len();
+        }
+        if next_span.is_some_and(|p| p < at) {
+            next_span = find(SPAN, at);
+        }
+        if next_none.is_some_and(|p| p < at) {
+            next_none = find("None", at);
+        }
     }
-    out.push_str(rest);
-    let mut out = out.replace("Some(§)", "§");
-    for field in ["span", "origin", "procedure_origin", "end"] {
-        out = out.replace(&format!("{field}: None"), &format!("{field}: §"));
-    }
-    while out.contains("§, §") {
-        out = out.replace("§, §", "§");
-    }
+    out.push_str(&text[at..]);
     out
+}
+
+/// Push `§`, or extend the run when the output ends with `§, `.
+fn push_mask(out: &mut String) {
+    if out.ends_with("§, ") {
+        out.truncate(out.len() - ", ".len());
+    } else {
+        out.push(MASK);
+    }
 }
 
 /// Sort the entries of every `{k: v, ...}` map rendering (a brace not opened by a struct
