@@ -76,15 +76,7 @@ impl Rebars {
         for (ri, rebar) in model.sections.rebar.iter().enumerate() {
             if rebar.host != RebarHost::Continuum || rebar.geometry != RebarGeometry::Isoparametric
             {
-                let host = match rebar.host {
-                    RebarHost::Continuum => "CONTINUUM",
-                    RebarHost::Shell => "SHELL",
-                    RebarHost::Membrane => "MEMBRANE",
-                };
-                let geometry = match rebar.geometry {
-                    RebarGeometry::Isoparametric => "ISOPARAMETRIC",
-                    RebarGeometry::Skew => "SKEW",
-                };
+                let (host, geometry) = (rebar.host.keyword(), rebar.geometry.keyword());
                 errors.push(
                     refuse(
                         format!("*REBAR, ELEMENT={host}, GEOMETRY={geometry} in the solver"),

@@ -164,12 +164,33 @@ pub enum RebarGeometry {
     Skew,
 }
 
+impl RebarGeometry {
+    /// The `GEOMETRY=` value as a deck spells it.
+    pub fn keyword(self) -> &'static str {
+        match self {
+            RebarGeometry::Isoparametric => "ISOPARAMETRIC",
+            RebarGeometry::Skew => "SKEW",
+        }
+    }
+}
+
 /// `ELEMENT=` of `*REBAR`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum RebarHost {
     Continuum,
     Shell,
     Membrane,
+}
+
+impl RebarHost {
+    /// The `ELEMENT=` value as a deck spells it.
+    pub fn keyword(self) -> &'static str {
+        match self {
+            RebarHost::Continuum => "CONTINUUM",
+            RebarHost::Shell => "SHELL",
+            RebarHost::Membrane => "MEMBRANE",
+        }
+    }
 }
 
 /// `*REBAR`: element-based rebar, one layer per data line (Abaqus Keywords Reference,

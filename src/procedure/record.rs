@@ -1007,7 +1007,7 @@ impl Recorder {
                 }
             }
             // Implicit dynamics: the energy the time integration removed (tread's ALLND,
-            // `procedure::static_::numerical_dissipation_increment`).
+            // `procedure::static_::IntegrationWork`).
             if plan.energies && extras.energies.is_none() && state.mass.is_some() {
                 odb.write_history(&HistoryRecord::Value {
                     variable: "ALLND",

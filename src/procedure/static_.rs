@@ -71,14 +71,11 @@ pub struct SolutionState {
     pub damping_force: Vec<f64>,
     /// Strain energy of the springs at the converged state (part of ALLSE).
     pub spring_energy: f64,
-    /// Dynamic steps: r + M a per free dof at the converged state (r = f_int − f_ext), which
-    /// HHT leaves nonzero (its equilibrium is M a₁ + (1 + α) r₁ − α r₀ = 0); empty otherwise.
-    /// Its work is not external work (ALLWK) but part of the integrator's dissipation (ALLND).
-    pub integration_defect: Vec<f64>,
-    /// The same at the start of the increment that produced this state.
-    pub integration_defect_start: Vec<f64>,
+    /// Dynamic steps: the trapezoid work of the inertia forces and of HHT's equilibrium
+    /// defect over the increment that produced this state ([`IntegrationWork`]).
+    pub integration_work: Option<IntegrationWork>,
     /// ALLND: the energy the time integration removed so far (numerical dissipation of HHT's
-    /// α, γ > ½ and backward Euler), [`numerical_dissipation_increment`].
+    /// α, γ > ½ and backward Euler), [`IntegrationWork`].
     pub numerical_dissipation: f64,
     /// Fixed mass-scaling factors per element instance of the last explicit step that scaled
     /// masses: a later explicit step without mass-scaling definitions of its own keeps them
@@ -108,8 +105,7 @@ impl SolutionState {
             viscous_dissipation: 0.0,
             damping_force: vec![0.0; 3 * node_count],
             spring_energy: 0.0,
-            integration_defect: Vec::new(),
-            integration_defect_start: Vec::new(),
+            integration_work: None,
             numerical_dissipation: 0.0,
             mass_scaling_factors: None,
             solver: None,
@@ -461,8 +457,9 @@ pub fn run_step(
                     // The drives of turning analytical surfaces work through the contact
                     // forces (their rotations are data, not dofs with reactions).
                     let drive_work = system.contact.as_ref().map_or(0.0, |c| c.drive_work());
-                    let (defect_work, numerical) =
-                        numerical_dissipation_increment(system, state, &trial, du);
+                    let (defect_work, numerical) = trial.integration_work.map_or((0.0, 0.0), |w| {
+                        w.split(trial.kinetic_energy - state.kinetic_energy)
+                    });
                     let external_work = state.external_work + work - defect_work + drive_work;
                     let numerical_dissipation = state.numerical_dissipation + numerical;
                     let creep_dissipation =
@@ -1012,30 +1009,17 @@ fn attempt_increment(
             for (p, m_a) in printed_force.iter_mut().zip(&inertia_force) {
                 *p -= m_a;
             }
-            // r + M a at the free dofs, at both ends of the increment (the start's with the
-            // r₀ and a₀ this increment's HHT equation used).
-            let (integration_defect_start, integration_defect) = match &inertia {
-                Some(i) => {
-                    let mut start = vec![0.0; n_dof];
-                    i.mass.multiply(
-                        &system.plan.pattern,
-                        i.acceleration.as_flattened(),
-                        &mut start,
-                    );
-                    for dof in 0..n_dof {
-                        start[dof] = if fixed[dof] {
-                            0.0
-                        } else {
-                            start[dof] + i.previous_residual[dof]
-                        };
-                    }
-                    let end = (0..n_dof)
-                        .map(|dof| if fixed[dof] { 0.0 } else { reactions[dof] })
-                        .collect();
-                    (start, end)
-                }
-                None => (Vec::new(), Vec::new()),
-            };
+            let integration_work = inertia.as_ref().map(|i| {
+                IntegrationWork::of_increment(
+                    system,
+                    i,
+                    &u_start,
+                    &u,
+                    &inertia_force,
+                    &reactions,
+                    &fixed,
+                )
+            });
             for dof in 0..n_dof {
                 if !fixed[dof] {
                     reactions[dof] = 0.0;
@@ -1064,8 +1048,7 @@ fn attempt_increment(
                     equilibrium_residual: static_residual,
                     damping_force,
                     spring_energy,
-                    integration_defect_start,
-                    integration_defect,
+                    integration_work,
                     ..SolutionState::new(system.node_count)
                 },
             ));
@@ -1606,18 +1589,18 @@ fn turn_surfaces(system: &mut System<'_>, loading: &StepLoading<'_>, t_end: f64,
     }
 }
 
-/// The energy the time integration adds in one converged increment from `start` to `end`,
-/// split as (work of the integration defect, numerical dissipation ALLND).
+/// The trapezoid work of the inertia forces and of HHT's equilibrium defect over one
+/// converged increment of a dynamic step, from which ALLWK and ALLND follow ([`Self::split`]).
 ///
 /// ALLWK integrates f_int + M a (= applied forces + reactions where the increment ends in
 /// equilibrium) by the trapezoid rule. HHT's equilibrium is α-weighted (Hilber, Hughes and
 /// Taylor 1977; Abaqus Theory Manual, "Implicit dynamic analysis"): at a free dof
 /// M a₁ + (1 + α) r₁ − α r₀ = 0 (r = f_int − f_ext), so f_int + M a there is the applied
 /// force plus the defect d = r + M a = α (r₁ − r₀), which no load applies: its trapezoid work
-/// ½ (d₀ + d₁)·Δu is taken out of ALLWK (the first value returned).
+/// ½ (d₀ + d₁)·Δu is taken out of ALLWK.
 ///
-/// What the integrator then dissipates is the work of the inertia forces less the defect's,
-/// by the same rule, less the change of the kinetic energy:
+/// What the integrator then dissipates (ALLND) is the work of the inertia forces less the
+/// defect's, by the same rule, less the change of the kinetic energy:
 ///
 /// ```text
 /// ΔD = ½ (M a₀ + M a₁)·Δu − ½ (d₀ + d₁)·Δu − ΔKE
@@ -1629,40 +1612,53 @@ fn turn_surfaces(system: &mut System<'_>, loading: &StepLoading<'_>, t_end: f64,
 /// constitutive updates, ETOTAL + ALLND is then the error of the trapezoid rule on the
 /// internal forces' work, which an energy-consistent model keeps small: that is what the
 /// curb drop-off's energy check tests (`tests/end_to_end/curb_dropoff.rs`).
-/// Zero outside dynamic steps.
-fn numerical_dissipation_increment(
-    system: &System<'_>,
-    start: &SolutionState,
-    end: &SolutionState,
-    du: &[f64],
-) -> (f64, f64) {
-    let Some(mass) = start.mass.as_ref() else {
-        return (0.0, 0.0);
-    };
-    if end.integration_defect.is_empty() {
-        return (0.0, 0.0);
+#[derive(Clone, Copy, Debug, Default)]
+pub struct IntegrationWork {
+    /// ½ (M a₀ + M a₁)·Δu over all dofs.
+    pub inertia: f64,
+    /// ½ (d₀ + d₁)·Δu over the free dofs.
+    pub defect: f64,
+}
+
+impl IntegrationWork {
+    /// From the increment's start (`inertia`: a₀, r₀) and its converged end: u₁, M a₁
+    /// (`inertia_force`) and r₁ + M a₁ (`reactions`, before the free dofs are cleared).
+    fn of_increment(
+        system: &System<'_>,
+        inertia: &Inertia<'_>,
+        u_start: &[[f64; 3]],
+        u: &[[f64; 3]],
+        inertia_force: &[f64],
+        reactions: &[f64],
+        fixed: &[bool],
+    ) -> Self {
+        let mut inertia_force_start = vec![0.0; inertia_force.len()];
+        inertia.mass.multiply(
+            &system.plan.pattern,
+            inertia.acceleration.as_flattened(),
+            &mut inertia_force_start,
+        );
+        let du = u
+            .as_flattened()
+            .iter()
+            .zip(u_start.as_flattened())
+            .map(|(a, b)| a - b);
+        let mut work = IntegrationWork::default();
+        for (dof, du) in du.enumerate() {
+            work.inertia += 0.5 * (inertia_force_start[dof] + inertia_force[dof]) * du;
+            if !fixed[dof] {
+                let defect_start = inertia_force_start[dof] + inertia.previous_residual[dof];
+                work.defect += 0.5 * (defect_start + reactions[dof]) * du;
+            }
+        }
+        work
     }
-    let n = du.len();
-    let mut inertia_start = vec![0.0; n];
-    let mut inertia_end = vec![0.0; n];
-    mass.multiply(
-        &system.plan.pattern,
-        start.acceleration.as_flattened(),
-        &mut inertia_start,
-    );
-    mass.multiply(
-        &system.plan.pattern,
-        end.acceleration.as_flattened(),
-        &mut inertia_end,
-    );
-    let (mut inertia_work, mut defect_work) = (0.0, 0.0);
-    for dof in 0..n {
-        inertia_work += 0.5 * (inertia_start[dof] + inertia_end[dof]) * du[dof];
-        defect_work +=
-            0.5 * (end.integration_defect_start[dof] + end.integration_defect[dof]) * du[dof];
+
+    /// (the defect's work, taken out of ALLWK; the increment of ALLND) for the kinetic
+    /// energy change `kinetic_change`.
+    pub fn split(self, kinetic_change: f64) -> (f64, f64) {
+        (self.defect, self.inertia - self.defect - kinetic_change)
     }
-    let kinetic_change = end.kinetic_energy - start.kinetic_energy;
-    (defect_work, inertia_work - defect_work - kinetic_change)
 }
 
 /// ALLKE + ALLSE of a solution state (elements, springs and contact).

@@ -105,15 +105,7 @@ pub fn write_sections(w: &Writer<'_>, s: &mut String) {
         }
     }
     for rebar in &w.model.sections.rebar[w.window.rebar.clone()] {
-        let host = match rebar.host {
-            RebarHost::Continuum => "CONTINUUM",
-            RebarHost::Shell => "SHELL",
-            RebarHost::Membrane => "MEMBRANE",
-        };
-        let geometry = match rebar.geometry {
-            RebarGeometry::Isoparametric => "ISOPARAMETRIC",
-            RebarGeometry::Skew => "SKEW",
-        };
+        let (host, geometry) = (rebar.host.keyword(), rebar.geometry.keyword());
         let _ = write!(
             s,
             "*REBAR, ELEMENT={host}, MATERIAL={}, NAME={}, GEOMETRY={geometry}",
