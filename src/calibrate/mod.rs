@@ -405,7 +405,29 @@ pub fn calibrate(
             &sources,
         ));
     }
-    let work = std::env::temp_dir().join(format!("tread-calibrate-{}", std::process::id()));
+    // A scratch folder of this calibration's own: its FE runs number their subfolders from 0,
+    // so two calibrations in one process (tests, diagnose's candidates) sharing a folder named
+    // after the process read and removed each other's runs.
+    let scratch = match tempfile::Builder::new()
+        .prefix("tread-calibrate-")
+        .tempdir()
+    {
+        Ok(dir) => dir,
+        Err(e) => {
+            return Err(Failure::one(
+                Diagnostic::error(
+                    "tread::calibrate::scratch",
+                    format!(
+                        "cannot create a scratch folder for the FE runs in {}: {e}",
+                        std::env::temp_dir().display()
+                    ),
+                )
+                .with_help("set TMPDIR to a writable folder"),
+                &sources,
+            ))
+        }
+    };
+    let work = scratch.path().to_path_buf();
     let mut runs = Vec::new();
     let mut infos = Vec::new();
     let mut targets = Vec::new();
@@ -654,7 +676,7 @@ pub fn calibrate(
     };
     let simulator = DeckSimulator::new(runs, work.clone());
     let result = fit::fit(&problem, &simulator, &job.options, progress);
-    let _ = std::fs::remove_dir_all(&work);
+    drop(scratch);
     let result = result.map_err(|e| {
         let d = match &e {
             fit::FitError::Start { case, reason } => Diagnostic::error(
