@@ -44,14 +44,36 @@ use law::{Friction, NormalLaw, StickStiffness};
 use rigid::RigidSurface;
 
 /// Abaqus/Standard's default penalty for hard contact: 10 times a representative stiffness of
-/// the underlying elements, (K + 4/3 μ)/ℓ per area (ℓ the element depth under the face).
+/// the underlying elements ("Contact constraint enforcement methods in Abaqus/Standard"),
+/// taken as the stiffness of the element's column under the face in uniaxial stress, E/ℓ per
+/// area (E = 9 K μ/(3 K + μ) the initial Young's modulus, ℓ the element depth under the
+/// face), so that the penetration is about a tenth of the element's own deformation under
+/// the same pressure. Why not the constrained modulus K + 4/3 μ: for nearly incompressible
+/// rubber (K/μ = 1000 to 10,000) the surface under a contact deforms by shear, E ≈ 3 μ, and a
+/// bulk-based penalty is 10⁴ times stiffer than what the contact pushes against. On the curb
+/// drop-off at 2.4 m/s (decks/paper/tire) that penalty gave the tread nodes contact springs
+/// with ω Δt ≈ 200 at Δt = 10⁻³ s, and the implicit impact chattered (road reaction
+/// 0 ↔ 300 kN between increments, energy created).
 pub const PENALTY_FACTOR_IMPLICIT: f64 = 10.0;
-/// Default penalty for hard contact in explicit steps: a tenth of the representative
-/// stiffness. Central differences integrate a node on a contact spring accurately only when
-/// ω Δt is well below its stability limit 2 (ω² = k A/m); with the full element stiffness
-/// ω Δt ≈ 1.4 at the element's stable increment and the drop test's ETOTAL drifted by 2 % of
-/// the impact energy.
+/// Default penalty for hard contact in explicit steps: a tenth of the dilatational stiffness
+/// (K + 4/3 μ)/ℓ, the one the element's stable increment follows. Central differences
+/// integrate a node on a contact spring accurately only when ω Δt is well below its stability
+/// limit 2 (ω² = k A/m); with the full element stiffness ω Δt ≈ 1.4 at the element's stable
+/// increment and the drop test's ETOTAL drifted by 2 % of the impact energy.
 pub const PENALTY_FACTOR_EXPLICIT: f64 = 0.1;
+
+/// The representative stiffnesses per area of a slave face on an element with initial shear
+/// and bulk moduli `mu0`, `k0` and depth `depth` under the face: (uniaxial-stress column E/ℓ,
+/// the implicit default's base; dilatational (K + 4/3 μ)/ℓ, the explicit default's base).
+fn face_stiffnesses(mu0: f64, k0: f64, depth: f64) -> (f64, f64) {
+    // An incompressible law (K infinite) gives E = 3 μ.
+    let young = if k0.is_finite() {
+        9.0 * k0 * mu0 / (3.0 * k0 + mu0)
+    } else {
+        3.0 * mu0
+    };
+    (young / depth, (k0 + 4.0 / 3.0 * mu0) / depth)
+}
 /// Default `SLIP TOLERANCE` (Abaqus): allowed elastic slip as a fraction of the slave faces'
 /// characteristic length.
 pub const SLIP_TOLERANCE: f64 = 0.005;
@@ -342,7 +364,8 @@ impl ContactSet {
                 };
                 // Slave nodes and their areas.
                 let mut area: std::collections::BTreeMap<u32, f64> = Default::default();
-                let mut stiffness_sum = 0.0;
+                let mut column_stiffness_sum = 0.0;
+                let mut dilatational_stiffness_sum = 0.0;
                 let mut length_sum = 0.0;
                 let mut faces_count = 0usize;
                 match &slave.kind {
@@ -382,7 +405,9 @@ impl ContactSet {
                             }
                             let ((mu0, k0), volume) = info;
                             let depth = (volume / face_area).max(1e-300);
-                            stiffness_sum += (k0 + 4.0 / 3.0 * mu0) / depth;
+                            let (column, dilatational) = face_stiffnesses(mu0, k0, depth);
+                            column_stiffness_sum += column;
+                            dilatational_stiffness_sum += dilatational;
                             length_sum += face_area.sqrt();
                             faces_count += 1;
                         }
@@ -404,11 +429,12 @@ impl ContactSet {
                         continue;
                     }
                 }
-                let representative = if faces_count > 0 {
-                    Some(stiffness_sum / faces_count as f64)
-                } else {
-                    None
-                };
+                let representative = (faces_count > 0).then(|| {
+                    (
+                        column_stiffness_sum / faces_count as f64,
+                        dilatational_stiffness_sum / faces_count as f64,
+                    )
+                });
                 let length = if faces_count > 0 {
                     length_sum / faces_count as f64
                 } else {
@@ -416,8 +442,12 @@ impl ContactSet {
                     (area.values().sum::<f64>() / area.len().max(1) as f64).sqrt()
                 };
                 let behavior_origin = si.behavior.as_ref().map_or(si.origin, |b| b.origin);
-                let penalty_of = |given: Option<f64>, factor: f64| -> Option<f64> {
-                    given.or(representative.map(|k| factor * k))
+                let implicit_penalty = |given: Option<f64>| -> Option<f64> {
+                    given.or(representative.map(|(column, _)| PENALTY_FACTOR_IMPLICIT * column))
+                };
+                let explicit_penalty = |given: Option<f64>| -> Option<f64> {
+                    given.or(representative
+                        .map(|(_, dilatational)| PENALTY_FACTOR_EXPLICIT * dilatational))
                 };
                 let (law, explicit_law, hard_penalty) = match si.behavior.as_ref().map(|b| &b.law) {
                     None | Some(PressureOverclosure::Hard { .. }) => {
@@ -427,10 +457,9 @@ impl ContactSet {
                             }
                             _ => None,
                         };
-                        let (Some(ki), Some(ke)) = (
-                            penalty_of(given, PENALTY_FACTOR_IMPLICIT),
-                            penalty_of(given, PENALTY_FACTOR_EXPLICIT),
-                        ) else {
+                        let (Some(ki), Some(ke)) =
+                            (implicit_penalty(given), explicit_penalty(given))
+                        else {
                             errors.push(
                                 Diagnostic::error(
                                     "tread::run::no_penalty",
@@ -1283,5 +1312,22 @@ mod tests {
         // Open: no force; staying closed: the plain penalty.
         assert_eq!(explicit_event_pressure(0.1, -0.2, k, 0.1), 0.0);
         assert_eq!(explicit_event_pressure(0.2, 0.3, k, 0.1), k * 0.3);
+    }
+
+    /// The implicit default penalty follows Young's modulus: the constrained modulus for a
+    /// compressible solid would differ little (ν = 0.3: E/(K + 4/3 μ) = 0.74), but for
+    /// rubber it would be 300 times stiffer than the shear-governed surface.
+    #[test]
+    fn face_stiffnesses_of_compressible_and_nearly_incompressible_solids() {
+        let (e, nu) = (210e3, 0.3);
+        let (mu, k) = (e / (2.0 * (1.0 + nu)), e / (3.0 * (1.0 - 2.0 * nu)));
+        let (column, dilatational) = face_stiffnesses(mu, k, 2.0);
+        assert!((column - e / 2.0).abs() < 1e-9 * e);
+        assert!((dilatational - (k + 4.0 / 3.0 * mu) / 2.0).abs() < 1e-9 * e);
+        let mu = 1.5e6;
+        let (column, dilatational) = face_stiffnesses(mu, 1000.0 * mu, 0.02);
+        assert!((column / (3.0 * mu / 0.02) - 1.0).abs() < 1e-3, "{column}");
+        assert!(dilatational / column > 300.0);
+        assert_eq!(face_stiffnesses(mu, f64::INFINITY, 0.02).0, 3.0 * mu / 0.02);
     }
 }

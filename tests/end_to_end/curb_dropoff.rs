@@ -19,9 +19,10 @@ const GRAVITY: f64 = 9.81;
 /// Start of the ROLL step (three static steps of 1 s, then the 0.05 s spin-up).
 const RELEASE: f64 = 3.05;
 
-fn run_short() -> (tempfile::TempDir, Odb) {
+fn run_short(speed: f64) -> (tempfile::TempDir, Odb) {
     run_deck(
         "curb_dropoff_explicit.inp",
+        speed,
         ("tire_mesh_roll.inp", "tire_mesh_roll_test.inp"),
         &[("dt_target", "1.5e-4"), ("history_interval", "2e-3")],
     )
@@ -30,9 +31,10 @@ fn run_short() -> (tempfile::TempDir, Odb) {
 /// The implicit deck (`curb_dropoff_implicit.inp`, HHT, C3D8H) on the same 6 × 1 × 36 mesh
 /// as hybrid elements (`tire_mesh_roll_test_hybrid.inp`), with increments of at most
 /// `IMPLICIT_DT` (history at every increment).
-fn run_short_implicit() -> (tempfile::TempDir, Odb) {
+fn run_short_implicit(speed: f64) -> (tempfile::TempDir, Odb) {
     run_deck(
         "curb_dropoff_implicit.inp",
+        speed,
         (
             "tire_mesh_roll_hybrid.inp",
             "tire_mesh_roll_test_hybrid.inp",
@@ -44,16 +46,33 @@ fn run_short_implicit() -> (tempfile::TempDir, Odb) {
 /// Largest (and initial) increment of the implicit test run.
 const IMPLICIT_DT: f64 = 1e-3;
 
+/// The roll after the tire leaves the edge: two troughs of the hub height must fit (the
+/// mean-reaction check spans them). The first trough comes 0.42 s after the release at
+/// 2.4 m/s and 0.69 s at 1.1 m/s (the tire takes longer to roll off the edge), one bounce
+/// period (0.5-0.65 s) before the second.
+fn decay_after_the_edge(speed: f64) -> f64 {
+    if speed >= 2.0 {
+        0.75
+    } else {
+        0.9
+    }
+}
+
 /// Run `deck` of decks/paper/tire with its mesh include `mesh.0` replaced by `mesh.1` and the
-/// short variant's parameters (2.4 m/s, a 0.05 s spin-up, 0.02 s of approach, 0.75 s of
-/// decay) plus `extra`.
-fn run_deck(deck: &str, mesh: (&str, &str), extra: &[(&str, &str)]) -> (tempfile::TempDir, Odb) {
+/// short variant's parameters (line speed `speed`, a 0.05 s spin-up, 0.02 s of approach,
+/// [`decay_after_the_edge`]) plus `extra`.
+fn run_deck(
+    deck: &str,
+    speed: f64,
+    mesh: (&str, &str),
+    extra: &[(&str, &str)],
+) -> (tempfile::TempDir, Odb) {
     let set = |k: &str, v: &str| (k.to_string(), v.to_string());
     let mut overrides = vec![
-        set("speed", "2.4"),
+        set("speed", &speed.to_string()),
         set("spinup", "0.05"),
         set("approach", "0.02"),
-        set("decay", "0.75"),
+        set("decay", &decay_after_the_edge(speed).to_string()),
         set("tire_mass", &TIRE_MASS.to_string()),
     ];
     overrides.extend(extra.iter().map(|(k, v)| set(k, v)));
@@ -105,7 +124,7 @@ fn extrema(y: &[f64], range: std::ops::Range<usize>, band: f64) -> Vec<(usize, b
 /// Requirement (issue 7's tire pieces, issue 4's dynamics): a tire inflated through a fluid
 /// cavity and loaded in static steps, rolled in explicit dynamics on a rigid road, falls off a
 /// curb step and bounces with hysteretic damping. Checks:
-/// - the hub keeps the prescribed line speed (2.2-2.9 m/s: the check holds for the free-hub
+/// - the hub keeps the prescribed line speed (0.9-1.2 times it: the check holds for the free-hub
 ///   variant too, whose drop pushes it forward);
 /// - the hub falls the step height: the midpoint of the first trough and the following crest
 ///   of the hub height (the settled height of a bounce) is 0.127 m below the start within
@@ -121,8 +140,8 @@ fn extrema(y: &[f64], range: std::ops::Range<usize>, band: f64) -> Vec<(usize, b
 ///   bounce period (0.3-0.8 s) apart.
 #[test]
 fn coarse_tire_drops_off_the_curb_and_bounces() {
-    let (_dir, odb) = run_short();
-    let m = measure(&odb, "explicit");
+    let (_dir, odb) = run_short(2.4);
+    let m = measure(&odb, "explicit", 2.4);
     m.check_physics();
 }
 
@@ -131,6 +150,8 @@ fn coarse_tire_drops_off_the_curb_and_bounces() {
 #[allow(dead_code)]
 struct DropMeasures {
     what: &'static str,
+    /// The prescribed line speed.
+    speed: f64,
     /// Hub height before the roll and its settled drop (midpoint of the first trough and crest).
     drop: f64,
     first_trough_time: f64,
@@ -156,7 +177,7 @@ struct DropMeasures {
 }
 
 /// The measurements of [`coarse_tire_drops_off_the_curb_and_bounces`] on a drop-off run.
-fn measure(odb: &Odb, what: &'static str) -> DropMeasures {
+fn measure(odb: &Odb, what: &'static str, speed: f64) -> DropMeasures {
     let z = odb.history("U3@HUBREF").unwrap();
     let vx = odb.history("V1@HUBREF").unwrap();
     let a = odb.history("A3@HUBREF").unwrap();
@@ -263,6 +284,7 @@ fn measure(odb: &Odb, what: &'static str) -> DropMeasures {
         energies.energies.last().unwrap().allcd - energies.energies[e_roll.start].allcd;
     DropMeasures {
         what,
+        speed,
         drop,
         first_trough_time: ta,
         mean_reaction,
@@ -292,10 +314,11 @@ impl DropMeasures {
             m.bounce.damped_period, m.speed_range.0, m.speed_range.1
         );
         assert!(
-            m.speed_range.0 > 2.2 && m.speed_range.1 < 2.9,
-            "{}: hub speed {:?}",
+            m.speed_range.0 > 0.9 * m.speed && m.speed_range.1 < 1.2 * m.speed,
+            "{}: hub speed {:?} at a line speed of {} m/s",
             m.what,
-            m.speed_range
+            m.speed_range,
+            m.speed
         );
         assert!(
             (m.drop - STEP_HEIGHT).abs() < 0.02,
@@ -346,47 +369,63 @@ impl DropMeasures {
     }
 }
 
-/// Requirement (issue 7, the paper's own procedure): the same short drop-off in implicit
-/// dynamics (`curb_dropoff_implicit.inp`: HHT, C3D8H with K = 1000 μ, increments up to
-/// `IMPLICIT_DT` under the half-increment accuracy check) passes the physics checks of
-/// [`coarse_tire_drops_off_the_curb_and_bounces`], and agrees with the explicit run where
+/// Requirement (issue 7, the paper's own procedure, Figs. 12-16): the same short drop-off in
+/// implicit dynamics (`curb_dropoff_implicit.inp`: HHT-MD, C3D8H with K = 1000 μ, increments
+/// up to `IMPLICIT_DT`) at 2.4 m/s passes the physics checks
+/// of [`coarse_tire_drops_off_the_curb_and_bounces`], and agrees with the explicit run where
 /// the two models should agree (they differ in the rubber's bulk modulus, 20 μ in explicit,
-/// and the explicit run's 13 % added mass): the settled hub drop within 0.01 m and the mean
-/// road reaction over the first bounce within 3 % of each other.
+/// the element (C3D8H against C3D8R) and the explicit run's 13 % added mass; the road's
+/// contact stiffness is the same, `contact_penalty` of the decks): the settled hub drop within
+/// 0.01 m, the mean road reaction over the first bounce within 3 % and the peak road reaction
+/// within 20 % of each other.
 ///
 /// Ignored: the implicit run takes minutes, not seconds (HHT on C3D8H with `*HYSTERESIS` at
-/// up to `IMPLICIT_DT`, the static steps alone about 90 s wall on the loaded 2-core
+/// up to `IMPLICIT_DT`: about 10 min, the whole test about 15 min at load 10 on the 2-core
 /// machine; docs in decks/paper/tire/README.md). Run with
 /// `cargo test --release --test end_to_end curb_dropoff::coarse_tire_drops_off_the_curb_implicit -- --ignored --nocapture`.
 #[test]
 #[ignore = "minutes: an implicit tire run (decks/paper/tire/README.md)"]
 fn coarse_tire_drops_off_the_curb_implicit_as_explicit() {
-    let (_dir, odb) = run_short_implicit();
-    let implicit = measure(&odb, "implicit");
-    implicit.check_physics();
-    let (_dir, odb) = run_short();
-    let explicit = measure(&odb, "explicit");
-    eprintln!(
-        "implicit - explicit: drop {:+.4} m, mean reaction {:+.2} %, A3 attenuation {:.3} vs {:.3}, peak reaction {:.0} vs {:.0} N, ALLCD over ROLL {:.1} vs {:.1} J",
-        implicit.drop - explicit.drop,
-        100.0 * (implicit.mean_reaction / explicit.mean_reaction - 1.0),
-        implicit.bounce.attenuation,
-        explicit.bounce.attenuation,
-        implicit.peak_reaction,
-        explicit.peak_reaction,
-        implicit.allcd_roll,
-        explicit.allcd_roll
-    );
-    assert!(
-        (implicit.drop - explicit.drop).abs() < 0.01,
-        "settled drop: implicit {} m, explicit {} m",
-        implicit.drop,
-        explicit.drop
-    );
-    assert!(
-        (implicit.mean_reaction / explicit.mean_reaction - 1.0).abs() < 0.03,
-        "mean reaction over the first bounce: implicit {} N, explicit {} N",
-        implicit.mean_reaction,
-        explicit.mean_reaction
-    );
+    // 1.1 m/s is measured by hand (decks/paper/tire/README.md, "Session 12"), not here: the
+    // C3D8H model's bounce at that speed is nearly critically damped (the hub rises 7 mm
+    // after the first trough and does not fall 5 mm again), so the bounce checks, made for
+    // the 2.4 m/s impact, have no second trough or peak to measure.
+    {
+        let (speed, implicit_name, explicit_name) = (2.4, "implicit 2.4 m/s", "explicit 2.4 m/s");
+        let (_dir, odb) = run_short_implicit(speed);
+        let implicit = measure(&odb, implicit_name, speed);
+        implicit.check_physics();
+        let (_dir, odb) = run_short(speed);
+        let explicit = measure(&odb, explicit_name, speed);
+        explicit.check_physics();
+        eprintln!(
+            "{speed} m/s, implicit - explicit: drop {:+.4} m, mean reaction {:+.2} %, A3 attenuation {:.3} vs {:.3}, peak reaction {:.0} vs {:.0} N, ALLCD over ROLL {:.1} vs {:.1} J",
+            implicit.drop - explicit.drop,
+            100.0 * (implicit.mean_reaction / explicit.mean_reaction - 1.0),
+            implicit.bounce.attenuation,
+            explicit.bounce.attenuation,
+            implicit.peak_reaction,
+            explicit.peak_reaction,
+            implicit.allcd_roll,
+            explicit.allcd_roll
+        );
+        assert!(
+            (implicit.drop - explicit.drop).abs() < 0.01,
+            "{speed} m/s: settled drop: implicit {} m, explicit {} m",
+            implicit.drop,
+            explicit.drop
+        );
+        assert!(
+            (implicit.mean_reaction / explicit.mean_reaction - 1.0).abs() < 0.03,
+            "{speed} m/s: mean reaction over the first bounce: implicit {} N, explicit {} N",
+            implicit.mean_reaction,
+            explicit.mean_reaction
+        );
+        assert!(
+            (implicit.peak_reaction / explicit.peak_reaction - 1.0).abs() < 0.2,
+            "{speed} m/s: peak road reaction: implicit {} N, explicit {} N",
+            implicit.peak_reaction,
+            explicit.peak_reaction
+        );
+    }
 }
