@@ -9,6 +9,7 @@ pub mod coupling;
 pub mod initial;
 pub mod loading;
 pub mod mass;
+pub mod membrane;
 pub mod rebar;
 pub mod rigid_body;
 pub mod rigid_elimination;

@@ -5,8 +5,9 @@
 //!
 //! Executed: `*REBAR, ELEMENT=CONTINUUM, GEOMETRY=ISOPARAMETRIC` in hexahedral hosts (C3D8,
 //! C3D8H, C3D8R, C3D20, C3D20R) and `*REBAR LAYER` in a `*SURFACE SECTION` on SFM3D4/SFM3D4R
-//! surface elements (their nodes embedded in hexahedra by `*EMBEDDED ELEMENT`, see
-//! [`embedded_constraints`], or shared with the solid), with an `*ELASTIC` cord material. Everything else that
+//! surface elements or in a `*MEMBRANE SECTION` on M3D4 membranes (which add their own
+//! stiffness, `element::membrane`), their nodes embedded in hexahedra by `*EMBEDDED ELEMENT`
+//! (see [`embedded_constraints`]) or shared with the solid, with an `*ELASTIC` cord material. Everything else that
 //! `*REBAR` can say is refused here with a "not supported yet" diagnostic at its line.
 
 use super::system::LinearConstraints;
@@ -216,7 +217,8 @@ impl Rebars {
                 continue;
             }
             match &section.kind {
-                SectionKind::Surface { density: None } => {}
+                // Membranes add their own stiffness (element::membrane); the cords add to it.
+                SectionKind::Surface { density: None } | SectionKind::Membrane { .. } => {}
                 SectionKind::Surface { density: Some(_) } => {
                     errors.push(
                         refuse(
@@ -292,7 +294,10 @@ impl Rebars {
                 for &e in members {
                     let ty = mesh.elements.types[e as usize];
                     let label = mesh.elements.labels[e as usize];
-                    let points = if matches!(ty, ElementType::SFM3D4 | ElementType::SFM3D4R) {
+                    let points = if matches!(
+                        ty,
+                        ElementType::SFM3D4 | ElementType::SFM3D4R | ElementType::M3D4
+                    ) {
                         let reference: Vec<[f64; 3]> = mesh
                             .elements
                             .nodes(e)
@@ -335,7 +340,7 @@ impl Rebars {
                                 ty.name()
                             ),
                         )
-                        .with_help("rebar layers run on SFM3D4/SFM3D4R surface elements with a *SURFACE SECTION"))
+                        .with_help("rebar layers run on SFM3D4/SFM3D4R surface elements with a *SURFACE SECTION and on M3D4 membranes with a *MEMBRANE SECTION"))
                     };
                     let points = match points {
                         Ok(p) => p,
@@ -598,6 +603,17 @@ pub fn is_surface_element(model: &Model, e: ElemIx) -> bool {
             .is_some_and(|s| matches!(s.kind, SectionKind::Surface { .. }))
 }
 
+/// True for a membrane with a stiffness of its own (M3D3/M3D4 with a `*MEMBRANE SECTION`,
+/// `element::membrane`): it may be embedded and carry `*REBAR LAYER`s on its nodes.
+pub fn is_membrane_element(model: &Model, e: ElemIx) -> bool {
+    let ty = model.mesh.elements.types[e as usize];
+    matches!(ty, ElementType::M3D3 | ElementType::M3D4)
+        && model
+            .sections
+            .section_of(e)
+            .is_some_and(|s| matches!(s.kind, SectionKind::Membrane { .. }))
+}
+
 /// Cord modulus of a rebar material, or the diagnostic.
 fn cord_modulus(model: &Model, mi: usize, named_at: Span) -> Result<f64, Diagnostic> {
     let material = &model.materials.list[mi];
@@ -679,7 +695,7 @@ pub fn embedded_constraints(model: &Model) -> Result<Vec<(u32, Vec<(u32, f64)>)>
         let mut seen = std::collections::HashSet::new();
         for &r in &embedded.embedded {
             for e in mesh.elements_of(r) {
-                if !is_surface_element(model, e) {
+                if !is_surface_element(model, e) && !is_membrane_element(model, e) {
                     let ty = mesh.elements.types[e as usize];
                     errors.push(
                         Diagnostic::error(
@@ -692,7 +708,7 @@ pub fn embedded_constraints(model: &Model) -> Result<Vec<(u32, Vec<(u32, f64)>)>
                         )
                         .with_label(embedded.origin, "this constraint")
                         .with_label(mesh.elements.origin[e as usize], "embedded element")
-                        .with_help("the solver embeds SFM3D4/SFM3D4R surface elements with a *SURFACE SECTION carrying *REBAR LAYER"),
+                        .with_help("the solver embeds SFM3D4/SFM3D4R surface elements with a *SURFACE SECTION carrying *REBAR LAYER, and M3D3/M3D4 membranes"),
                     );
                     break;
                 }

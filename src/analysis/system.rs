@@ -313,6 +313,7 @@ impl<'m> System<'m> {
                 Default::default()
             }
         };
+        let mut refused_membranes = std::collections::HashSet::new();
         for e in 0..mesh.elements.len() as ElemIx {
             let ty = mesh.elements.types[e as usize];
             // *ROTARY INERTIA on a rigid-body reference node belongs to the body.
@@ -361,7 +362,31 @@ impl<'m> System<'m> {
                 }
                 continue;
             }
-            let Some(formulation) = registry::formulation_with(ty, convention) else {
+            let section = model.sections.section_of(e);
+            let formulation = match (ty.family(), section.map(|s| &s.kind)) {
+                (
+                    Family::Membrane,
+                    Some(SectionKind::Membrane {
+                        thickness, poisson, ..
+                    }),
+                ) => registry::membrane(ty, thickness.value, *poisson),
+                // A membrane type without its section: the diagnostics below name the section.
+                (Family::Membrane, _) => registry::membrane(ty, 1.0, None),
+                _ => registry::formulation_with(ty, convention),
+            };
+            let Some(formulation) = formulation else {
+                if ty == crate::model::element_type::ElementType::M3D4R && reported_types.insert(ty)
+                {
+                    diagnostics.push(
+                        Diagnostic::error(
+                            "tread::run::element_not_supported",
+                            "not supported yet: element type M3D4R in the solver (the reduced-integration membrane needs hourglass control, not implemented)",
+                        )
+                        .with_label(origin, format!("element {label} is a M3D4R"))
+                        .with_help("use M3D4 (full 2 x 2 integration, no hourglass modes)"),
+                    );
+                    continue;
+                }
                 if reported_types.insert(ty) {
                     let what = match ty.family() {
                         Family::Solid => "this solid element",
@@ -377,24 +402,35 @@ impl<'m> System<'m> {
                         )
                         .with_label(origin, format!("element {label} is a {}", ty.name()))
                         .with_help(
-                            "supported: C3D4, C3D6, C3D8, C3D8H, C3D8R, C3D10, C3D15, C3D20, C3D20R",
+                            "supported: C3D4, C3D6, C3D8, C3D8H, C3D8R, C3D10, C3D15, C3D20, C3D20R; M3D3 and M3D4 with a *MEMBRANE SECTION",
                         ),
                     );
                 }
                 continue;
             };
-            let Some(section) = model.sections.section_of(e) else {
+            let Some(section) = section else {
                 diagnostics.push(
                     Diagnostic::error(
                         "tread::run::no_section",
                         format!("element {label} has no section, so no material"),
                     )
                     .with_label(origin, "defined here")
-                    .with_help("assign a *SOLID SECTION to an element set containing it"),
+                    .with_help(if ty.family() == Family::Membrane {
+                        "assign a *MEMBRANE SECTION to an element set containing it"
+                    } else {
+                        "assign a *SOLID SECTION to an element set containing it"
+                    }),
                 );
                 continue;
             };
-            let SectionKind::Solid { material, .. } = &section.kind else {
+            let material = match (&section.kind, ty.family()) {
+                (SectionKind::Solid { material, .. }, family) if family != Family::Membrane => {
+                    Some(material)
+                }
+                (SectionKind::Membrane { material, .. }, Family::Membrane) => Some(material),
+                _ => None,
+            };
+            let Some(material) = material else {
                 diagnostics.push(
                     Diagnostic::error(
                         "tread::run::wrong_section",
@@ -437,6 +473,18 @@ impl<'m> System<'m> {
             };
             if slot == usize::MAX {
                 continue;
+            }
+            if ty.family() == Family::Membrane {
+                let key = section as *const _ as usize;
+                if refused_membranes.contains(&key) {
+                    continue;
+                }
+                if let Err(d) = super::membrane::check_section(model, section, &*materials[slot]) {
+                    // One refusal per section.
+                    refused_membranes.insert(key);
+                    diagnostics.push(d);
+                    continue;
+                }
             }
             let points = formulation.integration_points();
             let state_size = materials[slot].state_layout().size() * points;

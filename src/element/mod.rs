@@ -12,6 +12,7 @@
 pub mod dashpot;
 pub mod facet;
 pub mod mass;
+pub mod membrane;
 pub mod quadrature;
 pub mod rebar;
 pub mod reduced;
@@ -213,6 +214,14 @@ pub trait Element: Send + Sync + std::fmt::Debug {
     ) -> Result<Option<f64>, ElementError> {
         let _ = (reference, displacement, gradient);
         Ok(None)
+    }
+
+    /// The current in-plane size of an element whose v/A_max is not its size (membranes:
+    /// v/A is the thickness), for the explicit stable increment: the distance across the
+    /// element in its plane. `None` for continua (the caller uses v/A_max).
+    fn in_plane_length(&self, reference: &[[f64; 3]], displacement: &[[f64; 3]]) -> Option<f64> {
+        let _ = (reference, displacement);
+        None
     }
 
     /// Reference volume of the element.

@@ -20,6 +20,39 @@ pub enum Convention {
     Calculix,
 }
 
+/// The membrane formulation of a membrane type with its `*MEMBRANE SECTION` thickness and
+/// `POISSON=` ratio, or `None` for the types the solver does not run (M3D4R: its hourglass
+/// control is not implemented; the second-order M3D6, M3D8, M3D8R). One formulation per
+/// distinct (type, thickness, ratio), kept for the program's life like the continuum ones.
+pub fn membrane(
+    ty: ElementType,
+    thickness: f64,
+    poisson: Option<f64>,
+) -> Option<&'static dyn Element> {
+    use super::membrane::{Membrane, MembraneShape};
+    use std::sync::Mutex;
+    let shape = match ty {
+        ElementType::M3D4 => MembraneShape::Quad4,
+        ElementType::M3D3 => MembraneShape::Tri3,
+        _ => return None,
+    };
+    type Key = (ElementType, u64, Option<u64>);
+    static CELLS: Mutex<Vec<(Key, &'static Membrane)>> = Mutex::new(Vec::new());
+    let key = (ty, thickness.to_bits(), poisson.map(f64::to_bits));
+    let mut cells = CELLS.lock().unwrap_or_else(|e| e.into_inner());
+    if let Some((_, m)) = cells.iter().find(|(k, _)| *k == key) {
+        return Some(*m as &dyn Element);
+    }
+    let leaked: &'static Membrane = Box::leak(Box::new(Membrane::new(
+        ty.name(),
+        shape,
+        thickness,
+        poisson,
+    )));
+    cells.push((key, leaked));
+    Some(leaked as &dyn Element)
+}
+
 /// The formulation of an element type, or `None` when the solver cannot execute that type
 /// yet (the deck reader may still accept it).
 pub fn formulation(ty: ElementType) -> Option<&'static dyn Element> {

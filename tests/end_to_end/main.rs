@@ -19,6 +19,7 @@ mod hyperelastic_fitting;
 mod implicit_dynamics;
 mod keyword_docs;
 mod line_search;
+mod membrane;
 mod output_requests;
 mod paper_tire;
 mod point_driver;

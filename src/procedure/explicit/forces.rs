@@ -935,7 +935,11 @@ impl InternalForces {
                 .filter_map(|f| faces::face_normal(ty, f, &x[..n]))
                 .map(|v| v[0] * v[0] + v[1] * v[1] + v[2] * v[2])
                 .fold(0.0, f64::max);
-            let length = current / largest.sqrt();
+            // Membranes: v/A_max would be the thickness; their size is in their plane.
+            let length = instance
+                .formulation
+                .in_plane_length(&x0[..n], &ue[..n])
+                .unwrap_or_else(|| current / largest.sqrt());
             let ratio = current / e.reference_volume;
             let (q, increment, dissipation) = rate_terms(
                 &mut e.dynamics,

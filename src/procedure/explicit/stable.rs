@@ -68,19 +68,23 @@ pub fn element_length_factor(
     ty: crate::model::element_type::ElementType,
     material: &dyn crate::material::Material,
 ) -> Option<f64> {
+    use crate::element::membrane::MembraneShape;
     use crate::element::shape::Shape;
     use crate::element::{ElementInput, ElementOutput, Kinematics};
+    use crate::model::element_type::Family;
     use nalgebra::{DMatrix, SymmetricEigen};
-    let shape = match formulation.node_count() {
-        8 => Shape::Hex8,
-        20 => Shape::Hex20,
-        4 => Shape::Tet4,
-        10 => Shape::Tet10,
-        6 => Shape::Wedge6,
-        15 => Shape::Wedge15,
+    let x = match (ty.family(), formulation.node_count()) {
+        (Family::Membrane, 4) => MembraneShape::Quad4.natural_nodes(),
+        (Family::Membrane, 3) => MembraneShape::Tri3.natural_nodes(),
+        (Family::Membrane, _) => return None,
+        (_, 8) => Shape::Hex8.natural_nodes(),
+        (_, 20) => Shape::Hex20.natural_nodes(),
+        (_, 4) => Shape::Tet4.natural_nodes(),
+        (_, 10) => Shape::Tet10.natural_nodes(),
+        (_, 6) => Shape::Wedge6.natural_nodes(),
+        (_, 15) => Shape::Wedge15.natural_nodes(),
         _ => return None,
     };
-    let x = shape.natural_nodes();
     let n = x.len();
     let zero = vec![[0.0; 3]; n];
     let input = ElementInput {
@@ -123,7 +127,10 @@ pub fn element_length_factor(
         .fold(0.0, f64::max);
     let (mu, bulk) = material.initial_moduli();
     let speed = dilatational_wave_speed(mu, bulk, 1.0);
-    let kappa = (2.0 / omega) * speed * largest / volume;
+    let length = formulation
+        .in_plane_length(&x, &zero)
+        .unwrap_or(volume / largest);
+    let kappa = (2.0 / omega) * speed / length;
     (kappa > 0.0 && kappa.is_finite()).then_some(kappa)
 }
 

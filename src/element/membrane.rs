@@ -1,0 +1,824 @@
+//! Membrane elements M3D4 (bilinear quadrilateral, 2 × 2 Gauss points) and M3D3 (linear
+//! triangle, one point): plane stress in the tangent plane, no bending stiffness (Abaqus
+//! Analysis User's Guide, "Membrane elements"; Abaqus Theory Manual, "Membrane elements").
+//!
+//! Total Lagrangian. At a point with reference tangents X,ξ and X,η, the reference local
+//! basis E₁, E₂ is Abaqus's default for surfaces (E₁ the global X axis projected onto the
+//! surface, or global Z when the normal is within 0.1° of X; E₂ = N × E₁). With
+//! b_aα = ∂N_a/∂X_α the shape-function derivatives along E_α and x = X + u:
+//!
+//! ```text
+//! g_α = Σ_a x_a b_aα                   (current images of E_α)
+//! C_αβ = g_α · g_β,  E_αβ = ½ (C_αβ − δ_αβ)
+//! F₃ = [ F₂  0 ; 0  λ₃ ]               F₂ = [c_α · g_β] in an orthonormal current basis c
+//! S₃₃(C, λ₃) = 0                       plane stress: local Newton on C₃₃ = λ₃²
+//! 𝔻_c = 𝔻_ii − 𝔻_i3 𝔻_3i / 𝔻_33       static condensation (i ∈ {11, 22, 12})
+//! f_a = Σ_q t₀ W_q Bᵀ_a S              B_a rows: b_a1 g₁ᵀ, b_a2 g₂ᵀ, b_a1 g₂ᵀ + b_a2 g₁ᵀ
+//! K_ab = Σ_q t₀ W_q [ Bᵀ_a 𝔻_c B_b + (b_aα S_αβ b_bβ) I ]
+//! ```
+//!
+//! W_q = w_q |X,ξ × X,η| is the reference area of the point and t₀ the `*MEMBRANE SECTION`
+//! thickness. The material sees the 3 × 3 F₃, whose FᵀF is diag(C_αβ, λ₃²): the law is
+//! evaluated through the [`Material`] trait as for the solids (St Venant-Kirchhoff for
+//! `*ELASTIC` under NLGEOM, every `*HYPERELASTIC` law), and the transverse stretch λ₃ is
+//! the one that makes the law's own S₃₃ vanish (Abaqus Theory Manual, "Hyperelastic material
+//! behavior": plane stress elements solve the plane-stress condition for the thickness
+//! stretch; for compressible laws, not from incompressibility). The current thickness is
+//! t = t₀ λ₃. Fully incompressible laws (D₁ = 0) are refused by the solver setup: their
+//! λ₃ = 1/√det C needs the constrained tangent, not implemented.
+//!
+//! With `POISSON=ν_s` on the section (elastic membranes only) the thickness follows the
+//! section's effective Poisson's ratio instead, ε₃₃ = −ν_s/(1 − ν_s)(E₁₁ + E₂₂) in the Green
+//! strain (Abaqus Keywords Reference, `*MEMBRANE SECTION`, POISSON: "the section thickness
+//! change as a function of membrane strains"); it changes the thickness and so the Cauchy
+//! stress, not the in-plane PK2 stress, which is the law's plane-stress one.
+//!
+//! Outputs (per point): S, the Cauchy stress σ = F S Fᵀ / J in the local membrane frame
+//! rotated with the material, R E_α with R the polar rotation of F₂ = R U, so that
+//! σ_loc = U S U / J (J = det F₂ λ₃); S33 = S13 = S23 = 0. LE = ln U in the same frame, LE33
+//! = ln λ₃. SENER per unit reference volume, the point volume t₀ W_q.
+//!
+//! Under small kinematics (`NLGEOM=NO`): E_αβ = sym(E_α · ∂u/∂X_β), B with E_α in place of
+//! g_α and no geometric stiffness; Hooke's plane-stress law λ* = 2λμ/(λ + 2μ) for
+//! `*ELASTIC`, the hyperelastic laws evaluated at U = √(I + 2E) as the solids do.
+
+#![allow(
+    clippy::needless_range_loop,
+    reason = "index loops mirror the index notation of the formulas above"
+)]
+
+use super::quadrature;
+use super::{
+    Element, ElementError, ElementInput, ElementOutput, ElementRequest, Kinematics, PointResult,
+};
+use crate::material::{Material, MaterialInput, MaterialResponse, Outcome, TangentRequest};
+use nalgebra::{Matrix2, Matrix3, Vector3};
+
+/// Largest node count of a membrane (M3D4).
+const NODES: usize = 4;
+/// In-plane Voigt slots of the 6-vector (11, 22, 12) and the transverse one (33).
+const IN_PLANE: [usize; 3] = [0, 1, 3];
+const TRANSVERSE: usize = 2;
+/// Iterations of the plane-stress Newton on λ₃².
+const PLANE_STRESS_ITERATIONS: usize = 40;
+
+/// Points (ξ, η) and weights of a rule on the reference square or triangle.
+type PlaneRule = (Vec<[f64; 2]>, Vec<f64>);
+
+/// The reference shape of a membrane.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum MembraneShape {
+    /// 4-node bilinear quadrilateral (M3D4).
+    Quad4,
+    /// 3-node linear triangle (M3D3).
+    Tri3,
+}
+
+impl MembraneShape {
+    pub fn node_count(self) -> usize {
+        match self {
+            MembraneShape::Quad4 => 4,
+            MembraneShape::Tri3 => 3,
+        }
+    }
+
+    /// The nodes in natural coordinates, in the z = 0 plane (for element-level checks:
+    /// the explicit stable-increment factor).
+    pub fn natural_nodes(self) -> Vec<[f64; 3]> {
+        match self {
+            MembraneShape::Quad4 => vec![
+                [-1.0, -1.0, 0.0],
+                [1.0, -1.0, 0.0],
+                [1.0, 1.0, 0.0],
+                [-1.0, 1.0, 0.0],
+            ],
+            MembraneShape::Tri3 => vec![[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]],
+        }
+    }
+
+    /// N_a and ∂N_a/∂(ξ, η) at `xi`.
+    fn eval(self, xi: [f64; 2], n: &mut [f64], dn: &mut [[f64; 2]]) {
+        match self {
+            MembraneShape::Quad4 => {
+                const CORNERS: [[f64; 2]; 4] = [[-1.0, -1.0], [1.0, -1.0], [1.0, 1.0], [-1.0, 1.0]];
+                for (a, c) in CORNERS.iter().enumerate() {
+                    n[a] = 0.25 * (1.0 + xi[0] * c[0]) * (1.0 + xi[1] * c[1]);
+                    dn[a] = [
+                        0.25 * c[0] * (1.0 + xi[1] * c[1]),
+                        0.25 * c[1] * (1.0 + xi[0] * c[0]),
+                    ];
+                }
+            }
+            MembraneShape::Tri3 => {
+                n[0] = 1.0 - xi[0] - xi[1];
+                n[1] = xi[0];
+                n[2] = xi[1];
+                dn[0] = [-1.0, -1.0];
+                dn[1] = [1.0, 0.0];
+                dn[2] = [0.0, 1.0];
+            }
+        }
+    }
+
+    /// (points, weights) of the stiffness rule and of the mass rule (exact for N_a N_b on
+    /// flat parallelograms and triangles).
+    fn rules(self) -> (PlaneRule, PlaneRule) {
+        match self {
+            MembraneShape::Quad4 => {
+                let (x, w) = quadrature::gauss_line(2);
+                let mut points = Vec::new();
+                let mut weights = Vec::new();
+                for j in 0..2 {
+                    for i in 0..2 {
+                        points.push([x[i], x[j]]);
+                        weights.push(w[i] * w[j]);
+                    }
+                }
+                ((points.clone(), weights.clone()), (points, weights))
+            }
+            MembraneShape::Tri3 => (quadrature::triangle(1), quadrature::triangle(3)),
+        }
+    }
+}
+
+/// A membrane formulation with its section: shape, thickness t₀ and the optional effective
+/// Poisson's ratio of the thickness change (`POISSON=`).
+#[derive(Clone, Debug)]
+pub struct Membrane {
+    name: &'static str,
+    shape: MembraneShape,
+    thickness: f64,
+    poisson: Option<f64>,
+    points: Vec<[f64; 2]>,
+    weights: Vec<f64>,
+    mass_points: Vec<[f64; 2]>,
+    mass_weights: Vec<f64>,
+}
+
+/// Reference geometry of one point: b_aα, the local basis E_α and the area W_q.
+#[derive(Clone, Copy, Debug)]
+struct PointGeometry {
+    /// ∂N_a/∂X_α along E₁, E₂.
+    gradients: [[f64; 2]; NODES],
+    basis: [Vector3<f64>; 2],
+    area: f64,
+}
+
+/// The plane-stress state of a point: in-plane PK2 S (11, 22, 12), the condensed tangent,
+/// λ₃ and the stored energy per unit reference volume.
+struct PlaneStress {
+    stress: [f64; 3],
+    tangent: [[f64; 3]; 3],
+    stretch: f64,
+    energy: f64,
+}
+
+impl Membrane {
+    pub fn new(
+        name: &'static str,
+        shape: MembraneShape,
+        thickness: f64,
+        poisson: Option<f64>,
+    ) -> Self {
+        let ((points, weights), (mass_points, mass_weights)) = shape.rules();
+        Membrane {
+            name,
+            shape,
+            thickness,
+            poisson,
+            points,
+            weights,
+            mass_points,
+            mass_weights,
+        }
+    }
+
+    pub fn thickness(&self) -> f64 {
+        self.thickness
+    }
+
+    /// b_aα, E_α and W at natural point `xi` of weight `weight`.
+    fn point_geometry(
+        &self,
+        reference: &[[f64; 3]],
+        xi: [f64; 2],
+        weight: f64,
+        point: usize,
+    ) -> Result<PointGeometry, ElementError> {
+        let n = self.shape.node_count();
+        let mut values = [0.0; NODES];
+        let mut dn = [[0.0; 2]; NODES];
+        self.shape.eval(xi, &mut values[..n], &mut dn[..n]);
+        let mut t = [Vector3::zeros(); 2];
+        for (x, d) in reference.iter().zip(&dn[..n]) {
+            let x = Vector3::from(*x);
+            t[0] += x * d[0];
+            t[1] += x * d[1];
+        }
+        let normal = t[0].cross(&t[1]);
+        let jacobian = normal.norm();
+        if !(jacobian > 0.0 && jacobian.is_finite()) {
+            return Err(ElementError::ReferenceJacobian {
+                point,
+                det: jacobian,
+            });
+        }
+        let normal = normal / jacobian;
+        let basis = local_basis(normal);
+        // ∂N/∂X_α = Σ_β ∂N/∂ξ_β (G^β · E_α), G^β the dual basis of (X,ξ, X,η).
+        let (m11, m12, m22) = (t[0].dot(&t[0]), t[0].dot(&t[1]), t[1].dot(&t[1]));
+        let det = m11 * m22 - m12 * m12;
+        let dual = [
+            (t[0] * m22 - t[1] * m12) / det,
+            (t[1] * m11 - t[0] * m12) / det,
+        ];
+        let mut gradients = [[0.0; 2]; NODES];
+        for a in 0..n {
+            for alpha in 0..2 {
+                gradients[a][alpha] =
+                    dn[a][0] * dual[0].dot(&basis[alpha]) + dn[a][1] * dual[1].dot(&basis[alpha]);
+            }
+        }
+        Ok(PointGeometry {
+            gradients,
+            basis,
+            area: weight * jacobian,
+        })
+    }
+
+    /// The plane-stress response at in-plane Green strain `green` (11, 22, 2·12) with the
+    /// 2 × 2 deformation `f2` in an orthonormal current basis (`None`: small kinematics,
+    /// the stretch U = √(I + 2E)).
+    fn plane_stress(
+        &self,
+        material: &dyn Material,
+        f2: &Matrix2<f64>,
+        input: &ElementInput<'_>,
+        point: usize,
+    ) -> Result<PlaneStress, ElementError> {
+        let (mu, _) = material.initial_moduli();
+        let c2 = f2.transpose() * f2;
+        let det_c2 = c2.determinant();
+        if !(det_c2 > 0.0 && det_c2.is_finite()) {
+            return Err(ElementError::Inverted {
+                point,
+                det: det_c2.max(0.0).sqrt(),
+            });
+        }
+        // The incompressible guess λ₃² = 1/det C is close for rubber and a fair start for
+        // compressible laws; the Newton on C₃₃ is exact for St Venant-Kirchhoff in one step.
+        let mut c33 = 1.0 / det_c2;
+        let mut response = MaterialResponse::default();
+        let iterate = |c33: f64, response: &mut MaterialResponse| {
+            let mut f3 = Matrix3::zeros();
+            for i in 0..2 {
+                for j in 0..2 {
+                    f3[(i, j)] = f2[(i, j)];
+                }
+            }
+            f3[(2, 2)] = c33.sqrt();
+            let material_input = MaterialInput {
+                f0: &f3,
+                f1: &f3,
+                dt: input.dt,
+                time: input.time,
+            };
+            match material.update(
+                &material_input,
+                &[],
+                &mut [],
+                TangentRequest::Consistent,
+                response,
+            ) {
+                Outcome::Converged | Outcome::Unreliable { .. } => Ok(()),
+                Outcome::Failed { reason } => Err(ElementError::Material { point, reason }),
+            }
+        };
+        let mut converged = false;
+        for _ in 0..PLANE_STRESS_ITERATIONS {
+            iterate(c33, &mut response)?;
+            let s = response.full_stress();
+            let d = response.full_tangent().unwrap_or_default();
+            let scale = s[(0, 0)]
+                .abs()
+                .max(s[(1, 1)].abs())
+                .max(s[(0, 1)].abs())
+                .max(mu);
+            let residual = s[(2, 2)];
+            let slope = d[(TRANSVERSE, TRANSVERSE)];
+            if residual.abs() <= 1e-12 * scale {
+                converged = true;
+                break;
+            }
+            if !(slope > 0.0 && slope.is_finite()) {
+                break;
+            }
+            // S₃₃ = 0 by Newton on E₃₃ = (C₃₃ − 1)/2, halved while C₃₃ would be ≤ 0.
+            let mut step = 2.0 * residual / slope;
+            while c33 - step <= 0.0 {
+                step *= 0.5;
+            }
+            c33 -= step;
+            // A nearly incompressible law (K/μ ~ 1e5) leaves S₃₃ at round-off times K: a
+            // step at round-off of C₃₃ is converged (Newton converges quadratically here).
+            if step.abs() <= 1e-14 * c33 {
+                iterate(c33, &mut response)?;
+                converged = true;
+                break;
+            }
+        }
+        if !converged {
+            return Err(ElementError::Material {
+                point,
+                reason: format!(
+                    "the membrane's plane-stress condition S33 = 0 did not converge (λ3 = {:.6})",
+                    c33.sqrt()
+                ),
+            });
+        }
+        let s = response.full_stress();
+        let d = response.full_tangent().unwrap_or_default();
+        let mut tangent = [[0.0; 3]; 3];
+        let d33 = d[(TRANSVERSE, TRANSVERSE)];
+        for (r, &i) in IN_PLANE.iter().enumerate() {
+            for (c, &j) in IN_PLANE.iter().enumerate() {
+                tangent[r][c] = d[(i, j)] - d[(i, TRANSVERSE)] * d[(TRANSVERSE, j)] / d33;
+            }
+        }
+        Ok(PlaneStress {
+            stress: [s[(0, 0)], s[(1, 1)], s[(0, 1)]],
+            tangent,
+            stretch: c33.sqrt(),
+            energy: response.energy.stored,
+        })
+    }
+
+    /// Visit the points of the mass rule with N_a and the point volume t₀ W.
+    fn visit_mass_points(
+        &self,
+        reference: &[[f64; 3]],
+        mut visit: impl FnMut(&[f64], f64),
+    ) -> Result<(), ElementError> {
+        let n = self.shape.node_count();
+        let mut values = [0.0; NODES];
+        let mut dn = [[0.0; 2]; NODES];
+        for (q, (&xi, &w)) in self.mass_points.iter().zip(&self.mass_weights).enumerate() {
+            let geometry = self.point_geometry(reference, xi, w, q + 1)?;
+            self.shape.eval(xi, &mut values[..n], &mut dn[..n]);
+            visit(&values[..n], geometry.area * self.thickness);
+        }
+        Ok(())
+    }
+
+    /// The current in-plane length for the explicit stable increment: current area over the
+    /// longest current edge (the distance across the element, as v/A_max is for a brick).
+    fn current_length(&self, x: &[[f64; 3]]) -> f64 {
+        let n = self.shape.node_count();
+        let at = |a: usize| Vector3::from(x[a % n]);
+        let mut longest = 0.0f64;
+        for a in 0..n {
+            longest = longest.max((at(a + 1) - at(a)).norm());
+        }
+        let area = match self.shape {
+            MembraneShape::Quad4 => 0.5 * (at(2) - at(0)).cross(&(at(3) - at(1))).norm(),
+            MembraneShape::Tri3 => 0.5 * (at(1) - at(0)).cross(&(at(2) - at(0))).norm(),
+        };
+        area / longest
+    }
+}
+
+/// Abaqus's default local surface directions at unit normal `n`: E₁ the global X axis
+/// projected onto the surface (global Z when n is within 0.1° of X), E₂ = n × E₁.
+fn local_basis(n: Vector3<f64>) -> [Vector3<f64>; 2] {
+    let axis = if n.x.abs() > (0.1_f64).to_radians().cos() {
+        Vector3::z()
+    } else {
+        Vector3::x()
+    };
+    let e1 = (axis - n * n.dot(&axis)).normalize();
+    [e1, n.cross(&e1)]
+}
+
+/// U = √C of a symmetric positive 2 × 2 C (closed form: (C + √det C I)/√(tr C + 2√det C)).
+fn stretch_2x2(c: &Matrix2<f64>) -> Matrix2<f64> {
+    let s = c.determinant().sqrt();
+    (c + Matrix2::identity() * s) / (c.trace() + 2.0 * s).sqrt()
+}
+
+/// ln of a symmetric positive 2 × 2 matrix.
+fn log_2x2(a: &Matrix2<f64>) -> Matrix2<f64> {
+    let eigen = nalgebra::SymmetricEigen::new(*a);
+    let mut out = Matrix2::zeros();
+    for k in 0..2 {
+        let v = eigen.eigenvectors.column(k);
+        out += v * v.transpose() * eigen.eigenvalues[k].ln();
+    }
+    out
+}
+
+impl Element for Membrane {
+    fn name(&self) -> &'static str {
+        self.name
+    }
+
+    fn node_count(&self) -> usize {
+        self.shape.node_count()
+    }
+
+    fn integration_points(&self) -> usize {
+        self.points.len()
+    }
+
+    fn evaluate(
+        &self,
+        input: &ElementInput<'_>,
+        material: &dyn Material,
+        _state_start: &[f64],
+        _state: &mut [f64],
+        request: ElementRequest,
+        out: &mut ElementOutput,
+    ) -> Result<(), ElementError> {
+        let n = self.shape.node_count();
+        let ndof = 3 * n;
+        let finite = input.kinematics == Kinematics::Finite;
+        out.force.clear();
+        out.force.resize(ndof, 0.0);
+        out.stiffness.clear();
+        if request.stiffness {
+            out.stiffness.resize(ndof * ndof, 0.0);
+        }
+        out.points.clear();
+        out.dt_factor = 1.0;
+        out.unreliable = None;
+        out.artificial_energy = 0.0;
+        for (q, (&xi, &weight)) in self.points.iter().zip(&self.weights).enumerate() {
+            let geometry = self.point_geometry(input.reference, xi, weight, q + 1)?;
+            let b = &geometry.gradients[..n];
+            // h_α = Σ_a u_a b_aα; g_α = E_α + h_α.
+            let mut h = [Vector3::zeros(); 2];
+            for (u, ba) in input.displacement.iter().zip(b) {
+                let u = Vector3::from(*u);
+                h[0] += u * ba[0];
+                h[1] += u * ba[1];
+            }
+            let e = geometry.basis;
+            let g = [e[0] + h[0], e[1] + h[1]];
+            // The vectors B is built from, and the deformation the law sees.
+            let (rows, f2) = if finite {
+                let c1 = g[0].normalize();
+                let c2 = (g[1] - c1 * c1.dot(&g[1])).normalize();
+                let f2 = Matrix2::new(c1.dot(&g[0]), c1.dot(&g[1]), 0.0, c2.dot(&g[1]));
+                (g, f2)
+            } else {
+                let strain = Matrix2::new(
+                    e[0].dot(&h[0]),
+                    0.5 * (e[0].dot(&h[1]) + e[1].dot(&h[0])),
+                    0.5 * (e[0].dot(&h[1]) + e[1].dot(&h[0])),
+                    e[1].dot(&h[1]),
+                );
+                (e, stretch_2x2(&(Matrix2::identity() + strain * 2.0)))
+            };
+            let c2 = f2.transpose() * f2;
+            let green = [
+                0.5 * (c2[(0, 0)] - 1.0),
+                0.5 * (c2[(1, 1)] - 1.0),
+                c2[(0, 1)],
+            ];
+            let response = match (finite, material.lame_constants()) {
+                (false, Some((lambda, mu))) => {
+                    // Hooke's plane-stress law in the small strain.
+                    let lp = 2.0 * lambda * mu / (lambda + 2.0 * mu);
+                    let tangent = [
+                        [lp + 2.0 * mu, lp, 0.0],
+                        [lp, lp + 2.0 * mu, 0.0],
+                        [0.0, 0.0, mu],
+                    ];
+                    let mut stress = [0.0; 3];
+                    for r in 0..3 {
+                        for c in 0..3 {
+                            stress[r] += tangent[r][c] * green[c];
+                        }
+                    }
+                    let energy = 0.5 * (0..3).map(|k| stress[k] * green[k]).sum::<f64>();
+                    PlaneStress {
+                        stress,
+                        tangent,
+                        stretch: 1.0 - lambda / (lambda + 2.0 * mu) * (green[0] + green[1]),
+                        energy,
+                    }
+                }
+                _ => self.plane_stress(material, &f2, input, q + 1)?,
+            };
+            let volume = self.thickness * geometry.area;
+            let s = response.stress;
+            // B_a (3 × 3): rows 11, 22, 12 (engineering shear).
+            let mut bm = [[Vector3::zeros(); 3]; NODES];
+            for a in 0..n {
+                bm[a] = [
+                    rows[0] * b[a][0],
+                    rows[1] * b[a][1],
+                    rows[1] * b[a][0] + rows[0] * b[a][1],
+                ];
+                let fa = (bm[a][0] * s[0] + bm[a][1] * s[1] + bm[a][2] * s[2]) * volume;
+                for i in 0..3 {
+                    out.force[3 * a + i] += fa[i];
+                }
+            }
+            if request.stiffness {
+                let d = response.tangent;
+                for bb in 0..n {
+                    // 𝔻 B_b, per Voigt row.
+                    let mut db = [Vector3::zeros(); 3];
+                    for r in 0..3 {
+                        for c in 0..3 {
+                            db[r] += bm[bb][c] * d[r][c];
+                        }
+                    }
+                    for a in 0..n {
+                        let geometric = if finite {
+                            (b[a][0] * (s[0] * b[bb][0] + s[2] * b[bb][1])
+                                + b[a][1] * (s[2] * b[bb][0] + s[1] * b[bb][1]))
+                                * volume
+                        } else {
+                            0.0
+                        };
+                        for j in 0..3 {
+                            let col = (3 * bb + j) * ndof;
+                            for i in 0..3 {
+                                let mut sum = 0.0;
+                                for r in 0..3 {
+                                    sum += bm[a][r][i] * db[r][j];
+                                }
+                                sum *= volume;
+                                if i == j {
+                                    sum += geometric;
+                                }
+                                out.stiffness[col + 3 * a + i] += sum;
+                            }
+                        }
+                    }
+                }
+            }
+            if !request.point_results {
+                continue;
+            }
+            let mut stretch = response.stretch;
+            if let (true, Some(nu)) = (finite, self.poisson) {
+                let e33 = -nu / (1.0 - nu) * (green[0] + green[1]);
+                stretch = (1.0 + 2.0 * e33).max(f64::MIN_POSITIVE).sqrt();
+            }
+            let pk2 = Matrix2::new(s[0], s[2], s[2], s[1]);
+            let (cauchy, log_strain) = if finite {
+                let u = stretch_2x2(&c2);
+                let j = u.determinant() * stretch;
+                (u * pk2 * u / j, log_2x2(&u))
+            } else {
+                let strain = Matrix2::new(green[0], 0.5 * green[2], 0.5 * green[2], green[1]);
+                (pk2, strain)
+            };
+            out.points.push(PointResult {
+                stress: [
+                    cauchy[(0, 0)],
+                    cauchy[(1, 1)],
+                    0.0,
+                    cauchy[(0, 1)],
+                    0.0,
+                    0.0,
+                ],
+                log_strain: [
+                    log_strain[(0, 0)],
+                    log_strain[(1, 1)],
+                    if finite { stretch.ln() } else { stretch - 1.0 },
+                    log_strain[(0, 1)],
+                    0.0,
+                    0.0,
+                ],
+                strain_energy_density: response.energy,
+                creep_energy_increment: 0.0,
+                creep_energy_density: 0.0,
+                volume,
+            });
+        }
+        Ok(())
+    }
+
+    fn node_volumes(&self, reference: &[[f64; 3]], out: &mut [f64]) -> Result<(), ElementError> {
+        let n = self.shape.node_count();
+        out[..n].iter_mut().for_each(|v| *v = 0.0);
+        self.visit_mass_points(reference, |values, volume| {
+            for a in 0..n {
+                out[a] += values[a] * volume;
+            }
+        })
+    }
+
+    fn consistent_mass(&self, reference: &[[f64; 3]], out: &mut [f64]) -> Result<(), ElementError> {
+        let n = self.shape.node_count();
+        out[..n * n].iter_mut().for_each(|m| *m = 0.0);
+        self.visit_mass_points(reference, |values, volume| {
+            for a in 0..n {
+                for c in 0..n {
+                    out[a * n + c] += values[a] * values[c] * volume;
+                }
+            }
+        })
+    }
+
+    fn second_order(&self) -> bool {
+        false
+    }
+
+    fn in_plane_length(&self, reference: &[[f64; 3]], displacement: &[[f64; 3]]) -> Option<f64> {
+        let n = self.shape.node_count();
+        let mut x = [[0.0; 3]; NODES];
+        for a in 0..n {
+            for i in 0..3 {
+                x[a][i] = reference[a][i] + displacement[a][i];
+            }
+        }
+        Some(self.current_length(&x[..n]))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::element::test_support::{evaluate, rubber};
+    use crate::material::hyperelastic::StVenantKirchhoff;
+
+    /// A unit square in a tilted plane (normal off every axis), node order counter-clockwise.
+    fn tilted_square() -> Vec<[f64; 3]> {
+        let r = nalgebra::Rotation3::from_euler_angles(0.3, -0.4, 0.7);
+        [[0.0, 0.0], [1.0, 0.0], [1.2, 0.9], [-0.1, 1.1]]
+            .iter()
+            .map(|p| {
+                let v = r * Vector3::new(p[0], p[1], 0.0);
+                [v[0], v[1], v[2]]
+            })
+            .collect()
+    }
+
+    fn deformation(x: &[[f64; 3]]) -> Vec<[f64; 3]> {
+        x.iter()
+            .enumerate()
+            .map(|(a, p)| {
+                let s = a as f64;
+                [
+                    0.2 * p[0] - 0.1 * p[1] + 0.03 * s,
+                    0.1 * p[2] + 0.15 * p[1] - 0.02 * s * s,
+                    -0.12 * p[0] + 0.05 * p[2] + 0.04 * s,
+                ]
+            })
+            .collect()
+    }
+
+    /// Requirement: the tangent is the derivative of the internal force (central
+    /// differences), for M3D4 and M3D3, neo-Hooke and St Venant-Kirchhoff, finite and small
+    /// kinematics, on a tilted distorted element; the tangent is symmetric (hyperelastic).
+    #[test]
+    fn tangent_is_the_derivative_of_the_force() {
+        let svk = StVenantKirchhoff::new(3.0, 0.3).unwrap();
+        let neo = rubber();
+        let laws: [&dyn Material; 2] = [&neo, &svk];
+        for shape in [MembraneShape::Quad4, MembraneShape::Tri3] {
+            let element = Membrane::new("M", shape, 0.7, None);
+            let n = shape.node_count();
+            let x = tilted_square()[..n].to_vec();
+            let u = deformation(&x);
+            for material in laws {
+                for kinematics in [Kinematics::Finite, Kinematics::Small] {
+                    let base = evaluate(&element, &x, &u, material, kinematics);
+                    let ndof = 3 * n;
+                    let scale = base.stiffness.iter().fold(0.0f64, |m, k| m.max(k.abs()));
+                    let h = 1e-6;
+                    for col in 0..ndof {
+                        let mut up = u.clone();
+                        let mut down = u.clone();
+                        up[col / 3][col % 3] += h;
+                        down[col / 3][col % 3] -= h;
+                        let fp = evaluate(&element, &x, &up, material, kinematics).force;
+                        let fm = evaluate(&element, &x, &down, material, kinematics).force;
+                        for row in 0..ndof {
+                            let fd = (fp[row] - fm[row]) / (2.0 * h);
+                            let k = base.stiffness[row + col * ndof];
+                            assert!(
+                                (fd - k).abs() < 1e-6 * scale,
+                                "{shape:?} {} {kinematics:?} K[{row},{col}] = {k} vs {fd}",
+                                material.name()
+                            );
+                            let kt = base.stiffness[col + row * ndof];
+                            assert!((k - kt).abs() < 1e-9 * scale, "symmetry {row},{col}");
+                        }
+                    }
+                }
+            }
+        }
+    }
+
+    /// Requirement: uniaxial stretch λ of a neo-Hooke sheet (C10, D1 → nearly
+    /// incompressible) free across: the plane-stress Newton gives λ₃ → 1/√λ and the nominal
+    /// force per reference width t₀ · 2 C10 (λ − λ⁻²) (incompressible plane stress), and
+    /// the Cauchy S11 = 2 C10 (λ² − 1/λ).
+    #[test]
+    fn uniaxial_neo_hooke_sheet_is_the_incompressible_closed_form() {
+        let (c10, t0) = (0.5, 0.2);
+        let law = crate::material::hyperelastic::ReducedPolynomial::neo_hooke(c10, 1e-7).unwrap();
+        let element = Membrane::new("M3D4", MembraneShape::Quad4, t0, None);
+        let x = vec![
+            [0.0, 0.0, 0.0],
+            [1.0, 0.0, 0.0],
+            [1.0, 1.0, 0.0],
+            [0.0, 1.0, 0.0],
+        ];
+        let lambda: f64 = 1.8;
+        let lateral = 1.0 / lambda.sqrt();
+        let u: Vec<[f64; 3]> = x
+            .iter()
+            .map(|p| [(lambda - 1.0) * p[0], (lateral - 1.0) * p[1], 0.0])
+            .collect();
+        let out = evaluate(&element, &x, &u, &law, Kinematics::Finite);
+        // Nodes 2 and 3 (x = 1) carry the end force.
+        let end: f64 = out.force[3] + out.force[6];
+        let expected = t0 * 2.0 * c10 * (lambda - lambda.powi(-2));
+        assert!(
+            (end - expected).abs() < 1e-6 * expected,
+            "{end} vs {expected}"
+        );
+        // Lateral force vanishes (free edges under the incompressible lateral stretch).
+        let side = out.force[7] + out.force[10];
+        assert!(side.abs() < 1e-6 * expected, "{side}");
+        for p in &out.points {
+            let s11 = 2.0 * c10 * (lambda * lambda - 1.0 / lambda);
+            assert!((p.stress[0] - s11).abs() < 1e-6 * s11, "{:?}", p.stress);
+            assert!((p.log_strain[2] + 0.5 * lambda.ln()).abs() < 1e-6);
+        }
+    }
+
+    /// Requirement: a rigid rotation of a stretched membrane leaves its S, LE and SENER
+    /// unchanged (objective local frame) and rotates its forces.
+    #[test]
+    fn rigid_rotation_changes_no_stress() {
+        let x = tilted_square();
+        let element = Membrane::new("M3D4", MembraneShape::Quad4, 0.5, None);
+        let law = rubber();
+        let u = deformation(&x);
+        let base = evaluate(&element, &x, &u, &law, Kinematics::Finite);
+        let r = nalgebra::Rotation3::from_axis_angle(
+            &nalgebra::Unit::new_normalize(Vector3::new(0.2, -0.5, 0.8)),
+            std::f64::consts::FRAC_PI_2,
+        );
+        let centre = Vector3::new(0.3, 0.2, -0.1);
+        let rotated: Vec<[f64; 3]> = x
+            .iter()
+            .zip(&u)
+            .map(|(x, u)| {
+                let p = Vector3::from(*x) + Vector3::from(*u) - centre;
+                let y = r * p + centre - Vector3::from(*x);
+                [y[0], y[1], y[2]]
+            })
+            .collect();
+        let turned = evaluate(&element, &x, &rotated, &law, Kinematics::Finite);
+        for (a, b) in base.points.iter().zip(&turned.points) {
+            for k in 0..6 {
+                assert!((a.stress[k] - b.stress[k]).abs() < 1e-10, "S{k}");
+                assert!((a.log_strain[k] - b.log_strain[k]).abs() < 1e-10, "LE{k}");
+            }
+            assert!((a.strain_energy_density - b.strain_energy_density).abs() < 1e-12);
+        }
+        for a in 0..4 {
+            let f = r * Vector3::from([
+                base.force[3 * a],
+                base.force[3 * a + 1],
+                base.force[3 * a + 2],
+            ]);
+            for i in 0..3 {
+                assert!((f[i] - turned.force[3 * a + i]).abs() < 1e-10);
+            }
+        }
+    }
+
+    /// Requirement: the masses carry ρ t₀ A in a rigid translation; the lumped mass is the
+    /// row sum (A/4 per node on a parallelogram), the current length of a square its side.
+    #[test]
+    fn masses_carry_the_sheet_volume() {
+        for shape in [MembraneShape::Quad4, MembraneShape::Tri3] {
+            let n = shape.node_count();
+            let x = tilted_square()[..n].to_vec();
+            let element = Membrane::new("M", shape, 0.3, None);
+            let mut area = 0.0;
+            for (q, (&xi, &w)) in element.points.iter().zip(&element.weights).enumerate() {
+                area += element.point_geometry(&x, xi, w, q + 1).unwrap().area;
+            }
+            let mut consistent = vec![0.0; n * n];
+            element.consistent_mass(&x, &mut consistent).unwrap();
+            let mut lumped = vec![0.0; n];
+            element.lumped_mass(&x, &mut lumped).unwrap();
+            let volume = 0.3 * area;
+            assert!((consistent.iter().sum::<f64>() - volume).abs() < 1e-12);
+            assert!((lumped.iter().sum::<f64>() - volume).abs() < 1e-12);
+        }
+        let square = MembraneShape::Quad4.natural_nodes();
+        let element = Membrane::new("M3D4", MembraneShape::Quad4, 0.3, None);
+        assert!((element.current_length(&square) - 2.0).abs() < 1e-14);
+    }
+}

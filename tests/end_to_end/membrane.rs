@@ -1,0 +1,403 @@
+//! Verification of the membrane elements (M3D4, M3D3 with a `*MEMBRANE SECTION`,
+//! `element::membrane`): decks run through the library entry point, results read back from
+//! the ODB and compared with closed forms (incompressible and compressible plane stress),
+//! between implicit and explicit runs, and with rebar layers in the membrane.
+
+use crate::common;
+use common::{failed, ok, run_text};
+use tread::output::{ElementVariable, Odb};
+
+/// An n × n mesh of the unit square in z = 0 of `element` (M3D4; M3D3: each square split
+/// along its diagonal), thickness `thickness`, with node sets XMIN, XMAX, YMIN, YMAX, ALL.
+fn sheet(n: usize, element: &str, thickness: f64) -> String {
+    let id = |i: usize, j: usize| j * (n + 1) + i + 1;
+    let mut s = String::from("*NODE\n");
+    for j in 0..=n {
+        for i in 0..=n {
+            s += &format!(
+                "{}, {}, {}, 0\n",
+                id(i, j),
+                i as f64 / n as f64,
+                j as f64 / n as f64
+            );
+        }
+    }
+    s += &format!("*ELEMENT, TYPE={element}, ELSET=SHEET\n");
+    let mut e = 1;
+    for j in 0..n {
+        for i in 0..n {
+            let (a, b, c, d) = (id(i, j), id(i + 1, j), id(i + 1, j + 1), id(i, j + 1));
+            if element == "M3D3" {
+                s += &format!("{e}, {a}, {b}, {c}\n{}, {a}, {c}, {d}\n", e + 1);
+                e += 2;
+            } else {
+                s += &format!("{e}, {a}, {b}, {c}, {d}\n");
+                e += 1;
+            }
+        }
+    }
+    let set = |name: &str, ids: Vec<usize>| {
+        format!(
+            "*NSET, NSET={name}\n{}\n",
+            ids.iter()
+                .map(|i| i.to_string())
+                .collect::<Vec<_>>()
+                .join(", ")
+        )
+    };
+    s += &set("XMIN", (0..=n).map(|j| id(0, j)).collect());
+    s += &set("XMAX", (0..=n).map(|j| id(n, j)).collect());
+    s += &set("YMIN", (0..=n).map(|i| id(i, 0)).collect());
+    s += &set("YMAX", (0..=n).map(|i| id(i, n)).collect());
+    s += &set(
+        "ALL",
+        (0..=n)
+            .flat_map(|j| (0..=n).map(move |i| id(i, j)))
+            .collect(),
+    );
+    s += &format!("*MEMBRANE SECTION, ELSET=SHEET, MATERIAL=SKIN\n{thickness}\n");
+    s
+}
+
+/// The sheet pulled to `stretch` along X (and along Y too when `biaxial`), the other edges
+/// free in the plane, out-of-plane motion held; RF1 on XMAX as history.
+fn stretch_deck(element: &str, material: &str, stretch: f64, biaxial: bool) -> String {
+    let u = stretch - 1.0;
+    let y = if biaxial {
+        format!("YMAX, 2, 2, {u}\n")
+    } else {
+        String::new()
+    };
+    format!(
+        "*HEADING\nmembrane sheet\n{}*MATERIAL, NAME=SKIN\n{material}\
+         *BOUNDARY\nXMIN, 1, 1\nYMIN, 2, 2\nALL, 3, 3\n*STEP, NLGEOM=YES, INC=200\n*STATIC\n0.1, 1.\n\
+         *BOUNDARY\nXMAX, 1, 1, {u}\n{y}*OUTPUT, FIELD\n*NODE OUTPUT\nU, RF\n*ELEMENT OUTPUT\nS, LE, SENER\n\
+         *OUTPUT, HISTORY\n*NODE OUTPUT, NSET=XMAX\nRF1\n*ENERGY OUTPUT\nALLSE, ALLIE\n*END STEP\n",
+        sheet(2, element, 0.2)
+    )
+}
+
+fn run(name: &str, text: &str) -> (tempfile::TempDir, Odb) {
+    let (dir, result) = run_text(name, text);
+    let summary = ok(result);
+    let odb = Odb::open(&summary.odb).unwrap();
+    (dir, odb)
+}
+
+/// An element field at the last frame of the first step.
+fn last_field(odb: &Odb, variable: ElementVariable) -> Vec<f64> {
+    let step = &odb.step_names().unwrap()[0];
+    let frame = odb.frames(step).unwrap().len() - 1;
+    odb.element_field(step, variable, frame).unwrap().values
+}
+
+fn last(odb: &Odb, history: &str) -> f64 {
+    *odb.history(history).unwrap().value.last().unwrap()
+}
+
+/// Uniaxial plane stress of the compressible Abaqus neo-Hooke law
+/// W = C10 (Ī₁ − 3) + (J − 1)²/D1 by an independent scalar solve: the two free lateral
+/// stretches are equal (isotropy), λ₂ = λ₃ = μ_l with σ₂₂(μ_l) = 0 found by bisection;
+/// returns (nominal stress P₁₁ = J σ₁₁/λ, μ_l).
+fn compressible_uniaxial(c10: f64, d1: f64, stretch: f64) -> (f64, f64) {
+    let cauchy = |l: f64| {
+        let j = stretch * l * l;
+        let scale = j.powf(-2.0 / 3.0);
+        let (b1, b2) = (scale * stretch * stretch, scale * l * l);
+        let mean = (b1 + 2.0 * b2) / 3.0;
+        let p = 2.0 / d1 * (j - 1.0);
+        (
+            2.0 * c10 / j * (b1 - mean) + p,
+            2.0 * c10 / j * (b2 - mean) + p,
+            j,
+        )
+    };
+    let (mut lo, mut hi) = (0.1, 1.0);
+    for _ in 0..200 {
+        let mid = 0.5 * (lo + hi);
+        if cauchy(mid).1 > 0.0 {
+            hi = mid;
+        } else {
+            lo = mid;
+        }
+    }
+    let l = 0.5 * (lo + hi);
+    let (s11, _, j) = cauchy(l);
+    (j * s11 / stretch, l)
+}
+
+/// Requirement (membrane verification): a neo-Hooke sheet (C10 = 0.5, t₀ = 0.2) of M3D4 and
+/// of M3D3 stretched uniaxially to λ = 1.8 carries the incompressible plane-stress end force
+/// P = 2 C10 t₀ (λ − λ⁻²) per unit reference width with D1 = 1e-8 (relative error 1e-6), and
+/// its thickness strain LE33 = −½ ln λ; equibiaxially (λ = 1.4) P = 2 C10 t₀ (λ − λ⁻⁵) and
+/// LE33 = −2 ln λ; a compressible sheet (D1 = 0.5) the force of the independent uniaxial
+/// solve; ALLSE = SENER · V summed.
+#[test]
+fn sheets_against_plane_stress_closed_forms() {
+    let (c10, t0) = (0.5, 0.2);
+    let nearly = "*HYPERELASTIC, NEO HOOKE\n0.5, 1e-8\n";
+    for element in ["M3D4", "M3D3"] {
+        let lambda: f64 = 1.8;
+        let (_d, odb) = run("uniaxial", &stretch_deck(element, nearly, lambda, false));
+        let force = last(&odb, "RF1@XMAX");
+        let exact = 2.0 * c10 * t0 * (lambda - lambda.powi(-2));
+        eprintln!("{element} uniaxial: RF1 {force} vs {exact}");
+        assert!((force - exact).abs() < 1e-6 * exact, "{force} vs {exact}");
+        for p in last_field(&odb, ElementVariable::LE).chunks(6) {
+            assert!((p[2] + 0.5 * lambda.ln()).abs() < 1e-6, "LE33 {}", p[2]);
+        }
+        let s11 = 2.0 * c10 * (lambda * lambda - 1.0 / lambda);
+        for p in last_field(&odb, ElementVariable::S).chunks(6) {
+            assert!((p[0] - s11).abs() < 1e-5 * s11, "S11 {} vs {s11}", p[0]);
+            assert!(p[1].abs() < 1e-5 * s11, "S22 {}", p[1]);
+        }
+        // ALLSE: the neo-Hooke energy C10 (λ² + 2/λ − 3) per unit volume times t₀ · 1.
+        let energies = odb.energies().unwrap();
+        let allse = energies.energies.last().unwrap().allse;
+        let w = c10 * (lambda * lambda + 2.0 / lambda - 3.0) * t0;
+        assert!((allse - w).abs() < 1e-5 * w, "ALLSE {allse} vs {w}");
+
+        let lambda: f64 = 1.4;
+        let (_d, odb) = run("biaxial", &stretch_deck(element, nearly, lambda, true));
+        let force = last(&odb, "RF1@XMAX");
+        let exact = 2.0 * c10 * t0 * (lambda - lambda.powi(-5));
+        eprintln!("{element} equibiaxial: RF1 {force} vs {exact}");
+        assert!((force - exact).abs() < 1e-6 * exact, "{force} vs {exact}");
+        for p in last_field(&odb, ElementVariable::LE).chunks(6) {
+            assert!((p[2] + 2.0 * lambda.ln()).abs() < 1e-6, "LE33 {}", p[2]);
+        }
+
+        let (d1, lambda) = (0.5, 1.6);
+        let law = format!("*HYPERELASTIC, NEO HOOKE\n{c10}, {d1}\n");
+        let (_d, odb) = run("compressible", &stretch_deck(element, &law, lambda, false));
+        let force = last(&odb, "RF1@XMAX");
+        let (nominal, lateral) = compressible_uniaxial(c10, d1, lambda);
+        let exact = nominal * t0;
+        eprintln!("{element} compressible: RF1 {force} vs {exact} (lateral stretch {lateral})");
+        assert!((force - exact).abs() < 1e-6 * exact, "{force} vs {exact}");
+        for p in last_field(&odb, ElementVariable::LE).chunks(6) {
+            assert!((p[2] - lateral.ln()).abs() < 1e-6, "LE33 {}", p[2]);
+            assert!((p[1] - lateral.ln()).abs() < 1e-6, "LE22 {}", p[1]);
+        }
+    }
+}
+
+/// Requirement: what the membranes do not run is refused at its deck line: M3D4R (no
+/// hourglass control), `*HYSTERESIS` on a membrane material, a fully incompressible law.
+#[test]
+fn unsupported_membrane_inputs_are_refused() {
+    let hysteresis = "*HYPERELASTIC, NEO HOOKE\n0.5, 0.02\n*HYSTERESIS\n1.6, 5., 4., -1., 0.01\n";
+    let cases = [
+        (
+            stretch_deck("M3D4R", "*HYPERELASTIC, NEO HOOKE\n0.5, 0.02\n", 1.1, false),
+            "M3D4R",
+        ),
+        (stretch_deck("M3D4", hysteresis, 1.1, false), "*HYSTERESIS"),
+        (
+            stretch_deck("M3D4", "*HYPERELASTIC, NEO HOOKE\n0.5, 0.\n", 1.1, false),
+            "incompressible",
+        ),
+    ];
+    for (deck, what) in cases {
+        let (_d, result) = run_text("refused", &deck);
+        let messages = failed(result);
+        assert!(
+            messages
+                .iter()
+                .any(|m| m.contains("not supported yet") && m.contains(what)),
+            "{what}: {messages:?}"
+        );
+    }
+}
+
+/// Requirement (rebar in a membrane): an elastic membrane (E_m = 10, ν = 0.3, t₀ = 0.2)
+/// with a `*REBAR LAYER` along X (A = 0.01, s = 0.1) pulled along X by ε = 1e-3 under small
+/// strain (lateral edge free) carries (t₀ E_m + (A/s) E_c) ε per unit width: the membrane's
+/// uniaxial plane-stress share plus the cords' (rule of mixtures); cords across the load
+/// only stiffen the Poisson contraction (closed form of the orthotropic sheet).
+#[test]
+fn rebar_layer_in_a_membrane_adds_the_cords_share() {
+    let (em, nu, ec, t0, eps) = (10.0_f64, 0.3_f64, 1000.0_f64, 0.2, 1e-3);
+    let phi = 0.01 / 0.1;
+    for (angle, exact) in [
+        (0.0, (t0 * em + phi * ec) * eps),
+        // Cords along Y: ε₂₂ = −ν ε t₀E'/(t₀E' + φE_c) with E' = E/(1−ν²); force per width
+        // t₀E'(ε + ν ε₂₂).
+        (90.0, {
+            let ep = em / (1.0 - nu * nu);
+            let e22 = -nu * eps * t0 * ep / (t0 * ep + phi * ec);
+            t0 * ep * (eps + nu * e22)
+        }),
+    ] {
+        let deck = format!(
+            "*HEADING\nmembrane with cords\n{}*REBAR LAYER\nPLY, 0.01, 0.1, 0., CORD, {angle}\n\
+             *MATERIAL, NAME=SKIN\n*ELASTIC\n{em}, {nu}\n*MATERIAL, NAME=CORD\n*ELASTIC\n{ec}, 0.3\n\
+             *BOUNDARY\nXMIN, 1, 1\nYMIN, 2, 2\nALL, 3, 3\n*STEP, NLGEOM=NO\n*STATIC\n1., 1.\n\
+             *BOUNDARY\nXMAX, 1, 1, {eps}\n*OUTPUT, FIELD\n*NODE OUTPUT\nU, RF\n*ELEMENT OUTPUT\nS, RBFOR\n\
+             *OUTPUT, HISTORY\n*NODE OUTPUT, NSET=XMAX\nRF1\n*END STEP\n",
+            sheet(2, "M3D4", t0)
+        );
+        let (_d, odb) = run("membrane_rebar", &deck);
+        let force = last(&odb, "RF1@XMAX");
+        eprintln!("cords at {angle}°: RF1 {force} vs {exact}");
+        assert!((force - exact).abs() < 1e-9 * exact, "{force} vs {exact}");
+    }
+}
+
+/// The sheet of a compressible rubber (C10 = 0.5, D1 = 0.1, ρ = 1e-3) pulled to 1.3 along
+/// X over `duration` by a smooth-step amplitude, in a `*STATIC` or `*DYNAMIC, EXPLICIT` step.
+fn ramp_deck(explicit: bool) -> String {
+    let procedure = if explicit {
+        "*DYNAMIC, EXPLICIT\n, 2.\n"
+    } else {
+        "*STATIC\n0.1, 2.\n"
+    };
+    format!(
+        "*HEADING\nmembrane ramp\n{}*MATERIAL, NAME=SKIN\n*HYPERELASTIC, NEO HOOKE\n0.5, 0.1\n*DENSITY\n1e-3\n\
+         *AMPLITUDE, NAME=RAMP, DEFINITION=SMOOTH STEP\n0., 0., 2., 1.\n\
+         *BOUNDARY\nXMIN, 1, 1\nYMIN, 2, 2\nALL, 3, 3\n*STEP, NLGEOM=YES, INC=1000\n{procedure}\
+         *BOUNDARY, AMPLITUDE=RAMP\nXMAX, 1, 1, 0.3\n\
+         *OUTPUT, HISTORY\n*NODE OUTPUT, NSET=XMAX\nRF1, U2\n*ENERGY OUTPUT\nALLSE, ALLIE, ALLKE, ALLWK, ETOTAL\n*END STEP\n",
+        sheet(4, "M3D4", 0.2)
+    )
+}
+
+/// Requirement (explicit membranes): the sheet pulled slowly (2 s against a lowest period
+/// near 0.02 s) in `*DYNAMIC, EXPLICIT` ends with the static reaction within 1 %, and its
+/// energy balance ETOTAL = ALLKE + ALLIE − ALLWK stays within 1 % of ALLWK.
+#[test]
+fn explicit_sheet_matches_the_static_one() {
+    let (_d, static_odb) = run("ramp_static", &ramp_deck(false));
+    let (_e, explicit_odb) = run("ramp_explicit", &ramp_deck(true));
+    let (rs, re) = (
+        last(&static_odb, "RF1@XMAX"),
+        last(&explicit_odb, "RF1@XMAX"),
+    );
+    eprintln!("RF1 static {rs}, explicit {re}");
+    assert!((re - rs).abs() < 0.01 * rs.abs(), "{re} vs {rs}");
+    let energies = explicit_odb.energies().unwrap();
+    let end = energies.energies.last().unwrap();
+    let drift = energies
+        .energies
+        .iter()
+        .map(|x| x.etotal.abs())
+        .fold(0.0, f64::max);
+    eprintln!(
+        "explicit: ALLWK {}, ALLIE {}, ALLKE {}, max |ETOTAL| {drift}",
+        end.allwk, end.allie, end.allke
+    );
+    assert!(end.allie > 0.9 * end.allwk, "work goes into strain energy");
+    assert!(
+        drift < 0.01 * end.allwk,
+        "ETOTAL {drift} vs ALLWK {}",
+        end.allwk
+    );
+}
+
+/// An octant of the unit sphere (R₀ = 1) of M3D4 elements: the three faces x, y, z = 1 of
+/// the unit cube, each m × m with equiangular spacing, projected onto the sphere; node
+/// order gives the outward normal, so the surface INNER = SKIN, SNEG faces the inside.
+/// Returns (node coordinates, deck text up to the materials).
+fn octant(m: usize, thickness: f64) -> (Vec<[f64; 3]>, String) {
+    let mut coords: Vec<[f64; 3]> = Vec::new();
+    let mut index = std::collections::HashMap::new();
+    let mut node = |x: [f64; 3]| -> usize {
+        let r = (x[0] * x[0] + x[1] * x[1] + x[2] * x[2]).sqrt();
+        let x = [x[0] / r, x[1] / r, x[2] / r];
+        let key = [0, 1, 2].map(|k| (x[k] * 1e9).round() as i64);
+        *index.entry(key).or_insert_with(|| {
+            coords.push(x);
+            coords.len()
+        })
+    };
+    let mut elements = Vec::new();
+    let faces: [fn(f64, f64) -> [f64; 3]; 3] =
+        [|s, t| [1.0, s, t], |s, t| [t, 1.0, s], |s, t| [s, t, 1.0]];
+    for face in faces {
+        let at = |i: usize| (std::f64::consts::FRAC_PI_4 * i as f64 / m as f64).tan();
+        let ids: Vec<Vec<usize>> = (0..=m)
+            .map(|i| (0..=m).map(|j| node(face(at(i), at(j)))).collect())
+            .collect();
+        for i in 0..m {
+            for j in 0..m {
+                elements.push([ids[i][j], ids[i + 1][j], ids[i + 1][j + 1], ids[i][j + 1]]);
+            }
+        }
+    }
+    let mut s = String::from("*NODE\n");
+    for (k, x) in coords.iter().enumerate() {
+        s += &format!("{}, {:.15}, {:.15}, {:.15}\n", k + 1, x[0], x[1], x[2]);
+    }
+    s += "99999, 0., 0., 0.\n*NSET, NSET=CAVREF\n99999\n*ELEMENT, TYPE=M3D4, ELSET=SKIN\n";
+    for (k, e) in elements.iter().enumerate() {
+        s += &format!("{}, {}, {}, {}, {}\n", k + 1, e[0], e[1], e[2], e[3]);
+    }
+    for (c, name) in ["X0", "Y0", "Z0"].iter().enumerate() {
+        s += &format!("*NSET, NSET={name}\n");
+        for (k, x) in coords.iter().enumerate() {
+            if x[c].abs() < 1e-9 {
+                s += &format!("{}\n", k + 1);
+            }
+        }
+    }
+    s += &format!(
+        "*SURFACE, NAME=INNER\nSKIN, SNEG\n*MEMBRANE SECTION, ELSET=SKIN, MATERIAL=RUBBER\n{thickness}\n"
+    );
+    (coords, s)
+}
+
+/// Requirement (membrane verification, inflation): a neo-Hooke balloon (C10 = 0.5,
+/// D1 = 1e-6, t₀/R₀ = 0.01; octant with symmetry planes, 768 M3D4) under p = 0.009 (73 % of
+/// the limit pressure 4 C10 (t₀/R₀)(λ⁻¹ − λ⁻⁷) at λ = 7^(1/6)) inflates to the stretch of
+/// the closed form p = 4 C10 (t₀/R₀)(λ⁻¹ − λ⁻⁷): the pressure of the mean nodal stretch
+/// within 1e-3 of the applied one, loaded by `*DSLOAD` P on the inner face (SNEG) and by a
+/// `*FLUID CAVITY` whose pressure is prescribed on its reference node. (Measured:
+/// −7.1e-4 and −5.3e-4; the error falls as h², −8.8e-3, −2.7e-3, −7.1e-4 for m = 4, 8, 16.)
+#[test]
+fn balloon_inflation_against_the_closed_form() {
+    let (c10, t0, p) = (0.5, 0.01, 0.009);
+    let (coords, mesh) = octant(16, t0);
+    let q = p / (4.0 * c10 * t0);
+    let closed = |l: f64| 1.0 / l - l.powi(-7);
+    let (mut lo, mut hi) = (1.0, 7f64.powf(1.0 / 6.0));
+    for _ in 0..200 {
+        let mid = 0.5 * (lo + hi);
+        if closed(mid) < q {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    let exact = 0.5 * (lo + hi);
+    let cavity = "*FLUID BEHAVIOR, NAME=AIR\n*MOLECULAR WEIGHT\n0.02896\n\
+                  *PHYSICAL CONSTANTS, ABSOLUTE ZERO=-273.15, UNIVERSAL GAS CONSTANT=8.314\n\
+                  *FLUID CAVITY, NAME=BALLOON, BEHAVIOR=AIR, REF NODE=CAVREF, SURFACE=INNER\n";
+    for (name, model, load) in [
+        ("dsload", "", format!("*DSLOAD\nINNER, P, {p}\n")),
+        ("cavity", cavity, format!("*BOUNDARY\nCAVREF, 8, 8, {p}\n")),
+    ] {
+        let deck = format!(
+            "*HEADING\nballoon\n{mesh}{model}*MATERIAL, NAME=RUBBER\n*HYPERELASTIC, NEO HOOKE\n{c10}, 1e-6\n\
+             *BOUNDARY\nX0, 1, 1\nY0, 2, 2\nZ0, 3, 3\n*STEP, NLGEOM=YES, INC=100\n*STATIC\n0.2, 1.\n{load}\
+             *OUTPUT, FIELD\n*NODE OUTPUT\nU\n*END STEP\n"
+        );
+        let (_d, odb) = run(name, &deck);
+        let step = &odb.step_names().unwrap()[0];
+        let frame = odb.frames(step).unwrap().len() - 1;
+        let u = odb
+            .nodal_field(step, tread::output::NodalVariable::U, frame)
+            .unwrap();
+        let stretches: Vec<f64> = coords
+            .iter()
+            .zip(&u)
+            .map(|(x, u)| {
+                let y = [x[0] + u[0], x[1] + u[1], x[2] + u[2]];
+                (y[0] * y[0] + y[1] * y[1] + y[2] * y[2]).sqrt()
+            })
+            .collect();
+        let mean = stretches.iter().sum::<f64>() / stretches.len() as f64;
+        let error = closed(mean) / q - 1.0;
+        eprintln!("{name}: mean stretch {mean} vs {exact}, pressure error {error:e}");
+        assert!(error.abs() < 1e-3, "{name}: {error:e}");
+    }
+}
