@@ -85,8 +85,8 @@ pub enum SectionKind {
         material: MaterialRef,
         orientation: Option<NameRef>,
         thickness: Constant,
-        /// `POISSON=`: the effective Poisson's ratio of the thickness change (Abaqus default
-        /// 0.5); kept to be written back, tread's membranes carry rebar only.
+        /// `POISSON=`: the effective Poisson's ratio of the thickness change; used by
+        /// elastic membranes (`element::membrane`), refused with hyperelastic laws.
         poisson: Option<f64>,
     },
     /// `*SURFACE SECTION`: surface elements, optionally with an areal density
