@@ -263,9 +263,8 @@ fn flat_labels(labels: &[u32]) -> Vec<u32> {
 /// lookup key: as written when its key is what reading it gives, else quoted (the key kept
 /// case or blanks, so the deck quoted it).
 pub fn name(display: &str, key: &str) -> String {
-    let plain = is_plain(display);
     let quoted = display.len() >= 2 && display.starts_with('"') && display.ends_with('"');
-    if (plain || quoted) && label_key(display) == key {
+    if (reads_back_unquoted(display) || quoted) && label_key(display) == key {
         display.to_string()
     } else {
         format!("\"{key}\"")
@@ -275,17 +274,23 @@ pub fn name(display: &str, key: &str) -> String {
 /// A name the model keeps only as written (no lookup key): plain when that is safe, else
 /// quoted (quotes keep the text as it is).
 pub fn text_name(display: &str) -> String {
-    if is_plain(display) {
+    if reads_back_unquoted(display) && !display.contains(['=', '*', '<', '>']) {
         display.to_string()
     } else {
         format!("\"{display}\"")
     }
 }
 
-fn is_plain(display: &str) -> bool {
+/// Whether the text reads back as itself unquoted: a `bare_value` of `grammar/deck.pest`
+/// (no comma, quote or line break, blanks only inside; `=`, `*`, `<` and anything else
+/// allowed). A name read unquoted is such a text, and only unquoted does it read back:
+/// quoted, the key would keep the case of the display name. (`<` is substituted again only
+/// if the display holds a `<name>` of a defined parameter, which substitution itself
+/// cannot leave behind unless a parameter's text does; the read-back check would say so.)
+fn reads_back_unquoted(display: &str) -> bool {
     !display.is_empty()
-        && display.trim() == display
-        && !display.contains([',', '=', '"', '*', '<', '>', '\n'])
+        && display.trim_matches([' ', '\t']) == display
+        && !display.contains([',', '"', '\n', '\r'])
 }
 
 /// A name given only by its lookup key (upper case unless it was quoted).
@@ -316,4 +321,30 @@ pub fn push_stream(s: &mut String, fields: &[String], per_line: usize) {
 pub fn push_line(s: &mut String, fields: &[String]) {
     s.push_str(&fields.join(", "));
     s.push('\n');
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The model of `deck` written back reads back to the same model.
+    fn round_trips(deck: &str) {
+        let path = std::path::Path::new("fuzz.inp");
+        let (_, model, diags) = crate::load_text(path, deck, &crate::ReadOptions::default());
+        assert!(!diags.has_errors(), "{deck:?} does not build a model");
+        if let Err(why) = write_verified_deck(&model, path) {
+            panic!("{deck:?} does not round-trip: {why}");
+        }
+    }
+
+    /// Requirement: names read unquoted keep their spelling through the writer, whatever
+    /// the grammar accepts unquoted (found by `fuzz/fuzz_targets/deck.rs`, minimised).
+    #[test]
+    fn unquoted_names_with_equals_or_star_round_trip() {
+        round_trips("*MATERIAL,NAME==a");
+        round_trips("*MATERIAL, NAME=b=c\n*MATERIAL, NAME=x*y\n*MATERIAL, NAME=\"Tread Rubber\"");
+        round_trips("*MATERIAL, NAME=*x\n*MATERIAL, NAME=a<b\n*MATERIAL, NAME=c\u{a0}");
+        assert_eq!(name("b=c", "B=C"), "b=c");
+        assert_eq!(text_name("b=c"), "\"b=c\"");
+    }
 }
