@@ -21,7 +21,7 @@ use crate::diag::{did_you_mean, Diagnostic};
 use crate::model::material::NameRef;
 use crate::model::mesh::{Instance, Mesh, INSTANCE_LABEL_BASE};
 use crate::model::orientation::OrientationPoints;
-use crate::model::part::{InstanceCopies, Part, Placement as InstancePlacement};
+use crate::model::part::{ListRanges, Part, Placement as InstancePlacement};
 use crate::model::section::SectionKind;
 use crate::model::surface::Surfaces;
 
@@ -431,15 +431,8 @@ fn place_instance(
 ) {
     let placement = &as_read.motion();
     let global = |l: u32| INSTANCE_LABEL_BASE + label_offset + l;
-    let lens = |m: &crate::model::Model| InstanceCopies {
-        nsets: m.mesh.nsets.sets.len()..0,
-        elsets: m.mesh.elsets.sets.len()..0,
-        surfaces: m.surfaces.list.len()..0,
-        orientations: m.orientations.list.len()..0,
-        sections: m.sections.list.len()..0,
-        rebar: m.sections.rebar.len()..0,
-    };
-    let mut copies = lens(&cx.model);
+    // Where the copies begin in each list; they end where the lists end once copied.
+    let before = ListRanges::whole(&cx.model).past();
     let mesh = &mut cx.model.mesh;
     let node_base = mesh.nodes.len() as u32;
     let elem_base = mesh.elements.len() as u32;
@@ -553,13 +546,7 @@ fn place_instance(
         }
         cx.model.sections.rebar.push(copy);
     }
-    let after = lens(&cx.model);
-    copies.nsets.end = after.nsets.start;
-    copies.elsets.end = after.elsets.start;
-    copies.surfaces.end = after.surfaces.start;
-    copies.orientations.end = after.orientations.start;
-    copies.sections.end = after.sections.start;
-    copies.rebar.end = after.rebar.start;
+    let copies = before.up_to(&ListRanges::whole(&cx.model).past());
     let mesh = &mut cx.model.mesh;
     mesh.instances.add(Instance {
         name: name.to_string(),

@@ -274,7 +274,7 @@ pub struct Instance {
     /// The data lines as read (translation, rotation axis and angle).
     pub placement: super::part::Placement,
     /// The model's entries that are this instance's copies of the part's definitions.
-    pub copies: super::part::InstanceCopies,
+    pub copies: super::part::ListRanges,
     /// The `*INSTANCE` keyword line.
     pub origin: Span,
 }

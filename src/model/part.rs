@@ -13,6 +13,7 @@ use super::orientation::Orientation;
 use super::section::{Rebar, Section};
 use super::surface::Surfaces;
 use crate::deck::source::Span;
+use std::ops::Range;
 
 /// A `*PART ... *END PART` as read: everything in the part's own labels and coordinates.
 /// References between its definitions are by name (resolved in each instance's copy).
@@ -79,15 +80,57 @@ impl Placement {
     }
 }
 
-/// Which entries of the model's lists an instance's copy of its part occupies (index
-/// ranges at the time the `*INSTANCE` was read), so that a writer can tell the copies from
-/// the definitions made at assembly or model level.
+/// Index ranges in the six lists of the model that parts and instances add to: node and
+/// element sets, surfaces, orientations, sections and rebar. An instance's copies of its
+/// part ([`super::mesh::Instance::copies`], the entries its `*INSTANCE` added) and the
+/// writer's window (the entries an area writer writes, `model::write::Window`) are both
+/// such ranges; the three constructors below are the only arithmetic either needs.
 #[derive(Clone, Debug, Default, PartialEq, Eq)]
-pub struct InstanceCopies {
-    pub nsets: std::ops::Range<usize>,
-    pub elsets: std::ops::Range<usize>,
-    pub surfaces: std::ops::Range<usize>,
-    pub orientations: std::ops::Range<usize>,
-    pub sections: std::ops::Range<usize>,
-    pub rebar: std::ops::Range<usize>,
+pub struct ListRanges {
+    pub nsets: Range<usize>,
+    pub elsets: Range<usize>,
+    pub surfaces: Range<usize>,
+    pub orientations: Range<usize>,
+    pub sections: Range<usize>,
+    pub rebar: Range<usize>,
+}
+
+impl ListRanges {
+    /// Every entry of each list of the model.
+    pub fn whole(model: &super::Model) -> Self {
+        ListRanges {
+            nsets: 0..model.mesh.nsets.sets.len(),
+            elsets: 0..model.mesh.elsets.sets.len(),
+            surfaces: 0..model.surfaces.list.len(),
+            orientations: 0..model.orientations.list.len(),
+            sections: 0..model.sections.list.len(),
+            rebar: 0..model.sections.rebar.len(),
+        }
+    }
+
+    /// The empty ranges just past these: where entries added after them begin.
+    pub fn past(&self) -> Self {
+        self.zip(self, |r, _| r.end..r.end)
+    }
+
+    /// From the start of each of these ranges up to the start of the other's.
+    pub fn up_to(&self, other: &ListRanges) -> Self {
+        self.zip(other, |r, o| r.start..o.start)
+    }
+
+    /// Each pair of corresponding ranges combined by `f`.
+    fn zip(
+        &self,
+        other: &ListRanges,
+        f: impl Fn(&Range<usize>, &Range<usize>) -> Range<usize>,
+    ) -> Self {
+        ListRanges {
+            nsets: f(&self.nsets, &other.nsets),
+            elsets: f(&self.elsets, &other.elsets),
+            surfaces: f(&self.surfaces, &other.surfaces),
+            orientations: f(&self.orientations, &other.orientations),
+            sections: f(&self.sections, &other.sections),
+            rebar: f(&self.rebar, &other.rebar),
+        }
+    }
 }

@@ -14,7 +14,7 @@
 use super::{name, num, section, write_mesh_level, Window, Writer};
 use crate::deck::normalize::label_key;
 use crate::model::orientation::Orientations;
-use crate::model::part::Part;
+use crate::model::part::{ListRanges, Part};
 use crate::model::section::Sections;
 use crate::model::Model;
 use std::fmt::Write;
@@ -66,12 +66,7 @@ pub fn write_assembly(w: &mut Writer<'_>, s: &mut String) {
         w.window = Window {
             nodes: from.nodes.start..inst.nodes.start as usize,
             elements: from.elements.start..inst.elements.start as usize,
-            nsets: from.nsets.start..c.nsets.start,
-            elsets: from.elsets.start..c.elsets.start,
-            surfaces: from.surfaces.start..c.surfaces.start,
-            orientations: from.orientations.start..c.orientations.start,
-            sections: from.sections.start..c.sections.start,
-            rebar: from.rebar.start..c.rebar.start,
+            lists: from.lists.up_to(c),
         };
         write_mesh_level(w, s);
         section::write_sections(w, s);
@@ -90,33 +85,31 @@ pub fn write_assembly(w: &mut Writer<'_>, s: &mut String) {
         }
         s.push_str("*END INSTANCE\n");
         from = Window {
-            nodes: inst.nodes.end as usize..0,
-            elements: inst.elements.end as usize..0,
-            nsets: c.nsets.end..0,
-            elsets: c.elsets.end..0,
-            surfaces: c.surfaces.end..0,
-            orientations: c.orientations.end..0,
-            sections: c.sections.end..0,
-            rebar: c.rebar.end..0,
+            nodes: inst.nodes.end as usize..inst.nodes.end as usize,
+            elements: inst.elements.end as usize..inst.elements.end as usize,
+            lists: c.past(),
         };
     }
+    let rest = from.lists.up_to(&all.lists.past());
     w.window = Window {
         nodes: from.nodes.start..all.nodes.end,
         elements: from.elements.start..all.elements.end,
-        nsets: from.nsets.start..all.nsets.end,
-        elsets: from.elsets.start..all.elsets.end,
-        surfaces: from.surfaces.start..all.surfaces.end,
-        orientations: from.orientations.start..all.orientations.end,
-        sections: 0..0,
-        rebar: 0..0,
+        lists: ListRanges {
+            sections: 0..0,
+            rebar: 0..0,
+            ..rest.clone()
+        },
     };
     write_mesh_level(w, s);
     if model.parts.assembly.is_some() {
         s.push_str("*END ASSEMBLY\n");
     }
     w.window = Window {
-        sections: from.sections.start..all.sections.end,
-        rebar: from.rebar.start..all.rebar.end,
+        lists: ListRanges {
+            sections: rest.sections,
+            rebar: rest.rebar,
+            ..ListRanges::default()
+        },
         ..Window::default()
     };
 }

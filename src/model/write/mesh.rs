@@ -85,12 +85,15 @@ pub fn write_mesh(w: &Writer<'_>, s: &mut String) {
             e += 1;
         }
     }
-    write_sets(s, "NSET", &mesh.nsets.sets[win.nsets.clone()], |m| {
+    write_sets(s, "NSET", &mesh.nsets.sets[win.lists.nsets.clone()], |m| {
         w.node(m)
     });
-    write_sets(s, "ELSET", &mesh.elsets.sets[win.elsets.clone()], |m| {
-        w.element(m)
-    });
+    write_sets(
+        s,
+        "ELSET",
+        &mesh.elsets.sets[win.lists.elsets.clone()],
+        |m| w.element(m),
+    );
 }
 
 fn write_sets<'w>(s: &mut String, kw: &str, sets: &[Set], label: impl Fn(u32) -> Label<'w>) {

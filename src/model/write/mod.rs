@@ -36,6 +36,7 @@ pub mod surface;
 pub use mesh::write_mesh_deck;
 
 use super::mesh::{ElemIx, ElemRef, NodeIx, NodeRef};
+use super::part::ListRanges;
 use super::Model;
 use crate::deck::normalize::label_key;
 
@@ -103,17 +104,13 @@ pub struct Writer<'m> {
     pub window: Window,
 }
 
-/// Index ranges of the model's lists an area writer writes.
+/// Index ranges of the model's lists an area writer writes: nodes, elements and the six
+/// lists parts add to ([`ListRanges`], which also records an instance's copies).
 #[derive(Clone, Debug, Default, PartialEq, Eq)]
 pub struct Window {
     pub nodes: std::ops::Range<usize>,
     pub elements: std::ops::Range<usize>,
-    pub nsets: std::ops::Range<usize>,
-    pub elsets: std::ops::Range<usize>,
-    pub surfaces: std::ops::Range<usize>,
-    pub orientations: std::ops::Range<usize>,
-    pub sections: std::ops::Range<usize>,
-    pub rebar: std::ops::Range<usize>,
+    pub lists: ListRanges,
 }
 
 impl Window {
@@ -122,12 +119,7 @@ impl Window {
         Window {
             nodes: 0..model.mesh.nodes.len(),
             elements: 0..model.mesh.elements.len(),
-            nsets: 0..model.mesh.nsets.sets.len(),
-            elsets: 0..model.mesh.elsets.sets.len(),
-            surfaces: 0..model.surfaces.list.len(),
-            orientations: 0..model.orientations.list.len(),
-            sections: 0..model.sections.list.len(),
-            rebar: 0..model.sections.rebar.len(),
+            lists: ListRanges::whole(model),
         }
     }
 }

@@ -25,7 +25,7 @@ fn c(x: &Option<Constant>) -> String {
 }
 
 pub fn write_sections(w: &Writer<'_>, s: &mut String) {
-    for section in &w.model.sections.list[w.window.sections.clone()] {
+    for section in &w.model.sections.list[w.window.lists.sections.clone()] {
         let elset = r(&section.elset);
         match &section.kind {
             SectionKind::Solid {
@@ -104,7 +104,7 @@ pub fn write_sections(w: &Writer<'_>, s: &mut String) {
             }
         }
     }
-    for rebar in &w.model.sections.rebar[w.window.rebar.clone()] {
+    for rebar in &w.model.sections.rebar[w.window.lists.rebar.clone()] {
         let (host, geometry) = (rebar.host.keyword(), rebar.geometry.keyword());
         let _ = write!(
             s,

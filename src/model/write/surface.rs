@@ -11,7 +11,7 @@ use crate::model::surface::{AnalyticShape, Segment, SurfaceKind};
 use std::fmt::Write;
 
 pub fn write_surfaces(w: &Writer<'_>, s: &mut String) {
-    for surface in &w.model.surfaces.list[w.window.surfaces.clone()] {
+    for surface in &w.model.surfaces.list[w.window.lists.surfaces.clone()] {
         let n = name(&surface.name, &surface.key);
         match &surface.kind {
             SurfaceKind::Element(faces) => {
@@ -66,7 +66,7 @@ pub fn write_surfaces(w: &Writer<'_>, s: &mut String) {
 }
 
 pub fn write_orientations(w: &Writer<'_>, s: &mut String) {
-    for o in &w.model.orientations.list[w.window.orientations.clone()] {
+    for o in &w.model.orientations.list[w.window.lists.orientations.clone()] {
         let definition = match o.points {
             OrientationPoints::Coordinates { .. } => "COORDINATES",
             OrientationPoints::Nodes { .. } => "NODES",
