@@ -167,51 +167,59 @@ fn skip_string(b: &[u8], mut i: usize) -> usize {
     b.len()
 }
 
-fn matching_brace(b: &[u8], open: usize) -> usize {
-    let mut depth = 0usize;
-    let mut i = open;
-    while i < b.len() {
-        match b[i] {
-            b'"' => {
-                i = skip_string(b, i);
-                continue;
-            }
-            b'{' | b'(' | b'[' => depth += 1,
-            b'}' | b')' | b']' => {
-                depth -= 1;
-                if depth == 0 {
-                    return i;
-                }
-            }
+/// The bytes of a rendering outside string literals, each with its bracket depth: the
+/// one scanner of [`matching_brace`] and [`split_top_level`]. An opening bracket counts
+/// as inside what it opens, a closing one as outside what it closes, so the brackets of a
+/// top-level group are at depth 1 and 0.
+struct Brackets<'t> {
+    b: &'t [u8],
+    i: usize,
+    depth: isize,
+}
+
+impl<'t> Brackets<'t> {
+    fn new(b: &'t [u8]) -> Self {
+        Brackets { b, i: 0, depth: 0 }
+    }
+}
+
+impl Iterator for Brackets<'_> {
+    /// (index, byte, depth after the byte)
+    type Item = (usize, u8, isize);
+
+    fn next(&mut self) -> Option<Self::Item> {
+        while self.b.get(self.i) == Some(&b'"') {
+            self.i = skip_string(self.b, self.i);
+        }
+        let i = self.i;
+        let c = *self.b.get(i)?;
+        match c {
+            b'{' | b'(' | b'[' => self.depth += 1,
+            b'}' | b')' | b']' => self.depth -= 1,
             _ => {}
         }
-        i += 1;
+        self.i += 1;
+        Some((i, c, self.depth))
     }
-    b.len() - 1
+}
+
+/// Index of the bracket that closes the one at `open`.
+fn matching_brace(b: &[u8], open: usize) -> usize {
+    Brackets::new(&b[open..])
+        .find(|&(_, c, depth)| depth == 0 && matches!(c, b'}' | b')' | b']'))
+        .map_or(b.len() - 1, |(i, _, _)| open + i)
 }
 
 /// Entries separated by `, ` outside brackets and strings.
 fn split_top_level(text: &str) -> Vec<&str> {
     let b = text.as_bytes();
     let mut out = Vec::new();
-    let (mut depth, mut start, mut i) = (0i32, 0, 0);
-    while i < b.len() {
-        match b[i] {
-            b'"' => {
-                i = skip_string(b, i);
-                continue;
-            }
-            b'{' | b'(' | b'[' => depth += 1,
-            b'}' | b')' | b']' => depth -= 1,
-            b',' if depth == 0 && b.get(i + 1) == Some(&b' ') => {
-                out.push(&text[start..i]);
-                start = i + 2;
-                i += 2;
-                continue;
-            }
-            _ => {}
+    let mut start = 0;
+    for (i, c, depth) in Brackets::new(b) {
+        if c == b',' && depth == 0 && b.get(i + 1) == Some(&b' ') {
+            out.push(&text[start..i]);
+            start = i + 2;
         }
-        i += 1;
     }
     if start < text.len() {
         out.push(&text[start..]);
@@ -234,5 +242,18 @@ mod tests {
         );
         let changed = t.replace("value: 2.0", "value: 2.5");
         assert_ne!(sort_maps(&mask_spans(&changed)), r);
+    }
+
+    /// Requirement: brackets and `, ` inside string literals (escaped quotes included) do
+    /// not count; nested groups are one entry.
+    #[test]
+    fn scanner_skips_strings_and_nested_groups() {
+        let t = r#"{"a, [b": (1, 2), "c\"}": {x: [3, 4]}, d: 5}"#;
+        assert_eq!(matching_brace(t.as_bytes(), 0), t.len() - 1);
+        assert_eq!(matching_brace(t.as_bytes(), 10), 15);
+        assert_eq!(
+            split_top_level(&t[1..t.len() - 1]),
+            [r#""a, [b": (1, 2)"#, r#""c\"}": {x: [3, 4]}"#, "d: 5"]
+        );
     }
 }
