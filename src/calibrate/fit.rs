@@ -104,6 +104,9 @@ pub struct FitOptions {
     pub statistics: bool,
     /// The optimiser's initial step bound (MINPACK's `factor`, [`least_squares::Options`]).
     pub step_bound: f64,
+    /// Forward differences for the optimiser's Jacobian (n simulations per Jacobian instead
+    /// of 2 n; `least_squares::Options::forward_differences`).
+    pub forward_differences: bool,
 }
 
 impl Default for FitOptions {
@@ -114,6 +117,7 @@ impl Default for FitOptions {
             tolerance: 1e-8,
             statistics: true,
             step_bound: 100.0,
+            forward_differences: false,
         }
     }
 }
@@ -415,6 +419,7 @@ pub fn fit(
                 patience: options.patience,
                 tolerance: options.tolerance,
                 step_bound: options.step_bound,
+                forward_differences: options.forward_differences,
             },
         )
         .map_err(|e| FitError::Optimiser(e.message))?;

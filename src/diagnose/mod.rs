@@ -281,6 +281,11 @@ const AS_GIVEN_TOLERANCE: f64 = 1e-6;
 /// equilibrium curve softens with strain, docs/diagnose.md).
 const FD_STEP: f64 = 1e-4;
 
+/// Forward differences in the fits of a diagnosis: a Jacobian costs n simulations instead of
+/// 2 n. With [`FD_STEP`] = 10⁻⁴ the truncation error is O(10⁻⁴) of the slope, far below what
+/// decides between candidates (their held-out scores differ by percent).
+const FORWARD_DIFFERENCES: bool = true;
+
 /// MINPACK's initial step bound (`factor`) for the fits of the model as given.
 ///
 /// Their bounded parameters start at the centre of their bounds (a positive start x₀ has
@@ -545,6 +550,7 @@ pub fn diagnose(job: &Job, progress: &(dyn Fn(&str) + Sync)) -> Result<Diagnosis
                 fd_step: FD_STEP,
                 step_bound,
                 statistics: false,
+                forward_differences: FORWARD_DIFFERENCES,
             },
             out: Some(out),
             plots: false,

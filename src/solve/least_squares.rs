@@ -18,10 +18,12 @@
 //! ```
 //!
 //! The Jacobian in z is computed by central differences of the residual, step
-//! h = δ max(|z|, z_floor) ([`Options`]: δ = 1e-7 and z_floor = 1e-3 by default). The 2n
-//! evaluations of one Jacobian are handed to [`Residual::residuals_batch`] together, so that
-//! a residual that is expensive (a calibration running simulations) computes the columns in
-//! parallel.
+//! h = δ max(|z|, z_floor) ([`Options`]: δ = 1e-7 and z_floor = 1e-3 by default), or by
+//! forward differences from the residual at z that MINPACK evaluated just before
+//! (`Options::forward_differences`: n evaluations instead of 2n, truncation error O(h)
+//! instead of O(h²)). The evaluations of one Jacobian are handed to
+//! [`Residual::residuals_batch`] together, so that a residual that is expensive (a
+//! calibration running simulations) computes the columns in parallel.
 //!
 //! The crate takes nalgebra 0.34 types (`nalgebra_lm` in Cargo.toml); only vectors cross
 //! that boundary, copied element-wise.
@@ -135,6 +137,9 @@ pub struct Options {
     /// 100 and a value in [0.1, 100]. A start at the centre of its bounds has z₀ = 0 in
     /// the sine transform, and a first step of 100 there spans the bounds many times.
     pub step_bound: f64,
+    /// Forward instead of central differences for the Jacobian (half the evaluations; for a
+    /// caller that compares fits rather than needing each to the last digit).
+    pub forward_differences: bool,
 }
 
 impl Default for Options {
@@ -145,6 +150,7 @@ impl Default for Options {
             patience: 400,
             tolerance: 1.49012e-8,
             step_bound: 100.0,
+            forward_differences: false,
         }
     }
 }
@@ -162,6 +168,9 @@ struct Problem<'a, R: Residual> {
     m: usize,
     evaluations: std::cell::Cell<usize>,
     options: Options,
+    /// The last residual evaluated by `residuals` and its z: the base point of forward
+    /// differences (MINPACK asks for the residual at z before the Jacobian there).
+    last: std::cell::RefCell<Option<(DVector<f64>, DVector<f64>)>>,
 }
 
 impl<R: Residual> Problem<'_, R> {
@@ -170,6 +179,44 @@ impl<R: Residual> Problem<'_, R> {
             .zip(self.bounds)
             .map(|(&z, b)| b.external(z))
             .collect()
+    }
+
+    /// The Jacobian by forward differences from the residual at z (the one `residuals`
+    /// kept, or a new evaluation).
+    fn forward_jacobian(&self) -> Option<DMatrix<f64>> {
+        let n = self.z.len();
+        let cached = self
+            .last
+            .borrow()
+            .as_ref()
+            .filter(|(z, _)| *z == self.z)
+            .map(|(_, r)| r.clone());
+        let base = match cached {
+            Some(r) => r,
+            None => self.eval(&self.z)?,
+        };
+        let mut points = Vec::with_capacity(n);
+        let mut steps = Vec::with_capacity(n);
+        for k in 0..n {
+            let h = self.options.relative_step * self.z[k].abs().max(self.options.step_floor);
+            let mut plus = self.z.clone();
+            plus[k] += h;
+            points.push(self.x_of(&plus));
+            steps.push(h);
+        }
+        let mut rs = vec![vec![0.0; self.m]; n];
+        let ok = self.residual.residuals_batch(&points, &mut rs);
+        self.evaluations.set(self.evaluations.get() + n);
+        if ok.iter().any(|ok| !ok) || rs.iter().flatten().any(|v| !v.is_finite()) {
+            return None;
+        }
+        let mut jacobian = DMatrix::zeros(self.m, n);
+        for k in 0..n {
+            for i in 0..self.m {
+                jacobian[(i, k)] = (rs[k][i] - base[i]) / steps[k];
+            }
+        }
+        Some(jacobian)
     }
 
     fn eval(&self, z: &DVector<f64>) -> Option<DVector<f64>> {
@@ -199,13 +246,15 @@ impl<R: Residual> LeastSquaresProblem<f64, Dyn, Dyn> for Problem<'_, R> {
     fn residuals(&self) -> Option<DVector<f64>> {
         // A point outside the model's domain: a large residual makes MINPACK shrink the
         // trust region instead of stopping.
-        Some(
-            self.eval(&self.z)
-                .unwrap_or_else(|| DVector::from_element(self.m, 1e10)),
-        )
+        let r = self.eval(&self.z);
+        *self.last.borrow_mut() = r.as_ref().map(|r| (self.z.clone(), r.clone()));
+        Some(r.unwrap_or_else(|| DVector::from_element(self.m, 1e10)))
     }
 
     fn jacobian(&self) -> Option<DMatrix<f64>> {
+        if self.options.forward_differences {
+            return self.forward_jacobian();
+        }
         let n = self.z.len();
         let mut points = Vec::with_capacity(2 * n);
         let mut steps = Vec::with_capacity(n);
@@ -281,6 +330,7 @@ pub fn minimize_with(
         m,
         evaluations: std::cell::Cell::new(0),
         options: *options,
+        last: Default::default(),
     };
     if problem.eval(&problem.z).is_none() {
         return Err(LeastSquaresError {
@@ -350,5 +400,38 @@ mod tests {
         )
         .unwrap();
         assert!(s.x[1] <= 0.5 && s.x[1] > 0.49, "{s:?}");
+    }
+
+    /// Forward differences reach the same minimum with fewer residual evaluations: each
+    /// Jacobian costs n instead of 2 n (the base point is the residual MINPACK just took).
+    #[test]
+    fn forward_differences_find_the_same_fit_for_fewer_evaluations() {
+        let t: Vec<f64> = (0..20).map(|i| i as f64 * 0.2).collect();
+        let y: Vec<f64> = t.iter().map(|t| 2.0 * (-0.7 * t).exp() + 0.3).collect();
+        let residual = |x: &[f64], r: &mut [f64]| {
+            for i in 0..t.len() {
+                r[i] = x[0] * (-x[1] * t[i]).exp() + x[2] - y[i];
+            }
+            true
+        };
+        let bounds = [Bound::Lower(0.0), Bound::Both(0.0, 5.0), Bound::Free];
+        let fit = |forward_differences: bool| {
+            let options = Options {
+                relative_step: 1e-6,
+                forward_differences,
+                ..Options::default()
+            };
+            minimize_with(&residual, &[1.0, 0.2, 0.0], &bounds, t.len(), &options).unwrap()
+        };
+        let (central, forward) = (fit(false), fit(true));
+        for (x, truth) in forward.x.iter().zip([2.0, 0.7, 0.3]) {
+            assert!((x - truth).abs() < 1e-7, "{forward:?}");
+        }
+        assert!(
+            forward.evaluations < central.evaluations,
+            "forward {} vs central {} evaluations",
+            forward.evaluations,
+            central.evaluations
+        );
     }
 }
