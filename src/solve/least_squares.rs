@@ -181,42 +181,16 @@ impl<R: Residual> Problem<'_, R> {
             .collect()
     }
 
-    /// The Jacobian by forward differences from the residual at z (the one `residuals`
-    /// kept, or a new evaluation).
-    fn forward_jacobian(&self) -> Option<DMatrix<f64>> {
-        let n = self.z.len();
+    /// The residual at z that `residuals` kept, or a new evaluation: the base point of
+    /// forward differences.
+    fn residual_at_z(&self) -> Option<DVector<f64>> {
         let cached = self
             .last
             .borrow()
             .as_ref()
             .filter(|(z, _)| *z == self.z)
             .map(|(_, r)| r.clone());
-        let base = match cached {
-            Some(r) => r,
-            None => self.eval(&self.z)?,
-        };
-        let mut points = Vec::with_capacity(n);
-        let mut steps = Vec::with_capacity(n);
-        for k in 0..n {
-            let h = self.options.relative_step * self.z[k].abs().max(self.options.step_floor);
-            let mut plus = self.z.clone();
-            plus[k] += h;
-            points.push(self.x_of(&plus));
-            steps.push(h);
-        }
-        let mut rs = vec![vec![0.0; self.m]; n];
-        let ok = self.residual.residuals_batch(&points, &mut rs);
-        self.evaluations.set(self.evaluations.get() + n);
-        if ok.iter().any(|ok| !ok) || rs.iter().flatten().any(|v| !v.is_finite()) {
-            return None;
-        }
-        let mut jacobian = DMatrix::zeros(self.m, n);
-        for k in 0..n {
-            for i in 0..self.m {
-                jacobian[(i, k)] = (rs[k][i] - base[i]) / steps[k];
-            }
-        }
-        Some(jacobian)
+        cached.or_else(|| self.eval(&self.z))
     }
 
     fn eval(&self, z: &DVector<f64>) -> Option<DVector<f64>> {
@@ -251,33 +225,45 @@ impl<R: Residual> LeastSquaresProblem<f64, Dyn, Dyn> for Problem<'_, R> {
         Some(r.unwrap_or_else(|| DVector::from_element(self.m, 1e10)))
     }
 
+    /// Central differences (r(z + h e_k) − r(z − h e_k))/2h, or forward differences
+    /// (r(z + h e_k) − r(z))/h from the residual at z (`Options::forward_differences`).
     fn jacobian(&self) -> Option<DMatrix<f64>> {
-        if self.options.forward_differences {
-            return self.forward_jacobian();
-        }
         let n = self.z.len();
-        let mut points = Vec::with_capacity(2 * n);
+        let forward = self.options.forward_differences;
+        let base = if forward {
+            Some(self.residual_at_z()?)
+        } else {
+            None
+        };
+        let per_column = if forward { 1 } else { 2 };
+        let mut points = Vec::with_capacity(per_column * n);
         let mut steps = Vec::with_capacity(n);
         for k in 0..n {
             let h = self.options.relative_step * self.z[k].abs().max(self.options.step_floor);
             let mut plus = self.z.clone();
             plus[k] += h;
-            let mut minus = self.z.clone();
-            minus[k] -= h;
             points.push(self.x_of(&plus));
-            points.push(self.x_of(&minus));
+            if !forward {
+                let mut minus = self.z.clone();
+                minus[k] -= h;
+                points.push(self.x_of(&minus));
+            }
             steps.push(h);
         }
-        let mut rs = vec![vec![0.0; self.m]; 2 * n];
+        let mut rs = vec![vec![0.0; self.m]; points.len()];
         let ok = self.residual.residuals_batch(&points, &mut rs);
-        self.evaluations.set(self.evaluations.get() + 2 * n);
+        self.evaluations.set(self.evaluations.get() + points.len());
         if ok.iter().any(|ok| !ok) || rs.iter().flatten().any(|v| !v.is_finite()) {
             return None;
         }
         let mut jacobian = DMatrix::zeros(self.m, n);
         for k in 0..n {
+            let plus = &rs[per_column * k];
             for i in 0..self.m {
-                jacobian[(i, k)] = (rs[2 * k][i] - rs[2 * k + 1][i]) / (2.0 * steps[k]);
+                jacobian[(i, k)] = match &base {
+                    Some(r) => (plus[i] - r[i]) / steps[k],
+                    None => (plus[i] - rs[2 * k + 1][i]) / (2.0 * steps[k]),
+                };
             }
         }
         Some(jacobian)
