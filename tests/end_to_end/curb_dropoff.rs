@@ -390,15 +390,14 @@ fn coarse_tire_drops_off_the_curb_implicit_as_explicit() {
     // C3D8H model's bounce at that speed is nearly critically damped (the hub rises 7 mm
     // after the first trough and does not fall 5 mm again), so the bounce checks, made for
     // the 2.4 m/s impact, have no second trough or peak to measure.
-    {
-        let (speed, implicit_name, explicit_name) = (2.4, "implicit 2.4 m/s", "explicit 2.4 m/s");
-        let (_dir, odb) = run_short_implicit(speed);
-        let implicit = measure(&odb, implicit_name, speed);
-        implicit.check_physics();
-        let (_dir, odb) = run_short(speed);
-        let explicit = measure(&odb, explicit_name, speed);
-        explicit.check_physics();
-        eprintln!(
+    let speed = 2.4;
+    let (_dir, odb) = run_short_implicit(speed);
+    let implicit = measure(&odb, "implicit 2.4 m/s", speed);
+    implicit.check_physics();
+    let (_dir, odb) = run_short(speed);
+    let explicit = measure(&odb, "explicit 2.4 m/s", speed);
+    explicit.check_physics();
+    eprintln!(
             "{speed} m/s, implicit - explicit: drop {:+.4} m, mean reaction {:+.2} %, A3 attenuation {:.3} vs {:.3}, peak reaction {:.0} vs {:.0} N, ALLCD over ROLL {:.1} vs {:.1} J",
             implicit.drop - explicit.drop,
             100.0 * (implicit.mean_reaction / explicit.mean_reaction - 1.0),
@@ -409,23 +408,22 @@ fn coarse_tire_drops_off_the_curb_implicit_as_explicit() {
             implicit.allcd_roll,
             explicit.allcd_roll
         );
-        assert!(
-            (implicit.drop - explicit.drop).abs() < 0.01,
-            "{speed} m/s: settled drop: implicit {} m, explicit {} m",
-            implicit.drop,
-            explicit.drop
-        );
-        assert!(
-            (implicit.mean_reaction / explicit.mean_reaction - 1.0).abs() < 0.03,
-            "{speed} m/s: mean reaction over the first bounce: implicit {} N, explicit {} N",
-            implicit.mean_reaction,
-            explicit.mean_reaction
-        );
-        assert!(
-            (implicit.peak_reaction / explicit.peak_reaction - 1.0).abs() < 0.2,
-            "{speed} m/s: peak road reaction: implicit {} N, explicit {} N",
-            implicit.peak_reaction,
-            explicit.peak_reaction
-        );
-    }
+    assert!(
+        (implicit.drop - explicit.drop).abs() < 0.01,
+        "{speed} m/s: settled drop: implicit {} m, explicit {} m",
+        implicit.drop,
+        explicit.drop
+    );
+    assert!(
+        (implicit.mean_reaction / explicit.mean_reaction - 1.0).abs() < 0.03,
+        "{speed} m/s: mean reaction over the first bounce: implicit {} N, explicit {} N",
+        implicit.mean_reaction,
+        explicit.mean_reaction
+    );
+    assert!(
+        (implicit.peak_reaction / explicit.peak_reaction - 1.0).abs() < 0.2,
+        "{speed} m/s: peak road reaction: implicit {} N, explicit {} N",
+        implicit.peak_reaction,
+        explicit.peak_reaction
+    );
 }
