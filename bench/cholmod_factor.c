@@ -51,7 +51,8 @@ int main(int argc, char **argv) {
     double t3 = now();
     const char *name = c.method[c.selected].ordering == CHOLMOD_METIS ? "metis"
                      : c.method[c.selected].ordering == CHOLMOD_AMD ? "amd" : "other";
-    printf("%s %.4f %.4f %.4f %.0f %d\n", name, t1 - t0, t2 - t1, t3 - t2, c.lnz, (int)L->is_super);
+    printf("%s %.4f %.4f %.4f %.0f %d %.0f\n", name, t1 - t0, t2 - t1, t3 - t2, c.lnz, (int)L->is_super,
+           L->is_super ? (double)L->xsize : c.lnz);
     cholmod_free_dense(&sol, &c);
     cholmod_free_dense(&b, &c);
     cholmod_free_factor(&L, &c);

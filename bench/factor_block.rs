@@ -179,7 +179,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
 
     println!("threads = {threads}, faer kernel = {kernel:?}");
     println!(
-        "{:>3} {:>8} {:>10} | {:<9} {:>11} {:>9} {:>7} | {:>11} {:>9} {:>8} {:>7} | {:>6}",
+        "{:>3} {:>8} {:>10} | {:<9} {:>11} {:>9} {:>7} | {:>19} {:>9} {:>8} {:>7} | {:>6}",
         "n",
         "dofs",
         "nnz(A)",
@@ -187,7 +187,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         "nnz(L)",
         "symbolic",
         "numeric",
-        "CHOLMOD L",
+        "CHOLMOD lnz/stored",
         "analyze",
         "factor",
         "solve",
@@ -247,7 +247,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                     .output()?;
                 let text = String::from_utf8_lossy(&out.stdout).into_owned();
                 let f: Vec<String> = text.split_whitespace().map(String::from).collect();
-                (f.len() >= 5).then_some(f)
+                (f.len() >= 6).then_some(f)
             }
             _ => None,
         };
@@ -255,6 +255,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             let ordering = match ordering_name.as_str() {
                 "amd" => FillOrdering::Amd,
                 "node-amd" => FillOrdering::NodeAmd,
+                "node-nd" => FillOrdering::NodeNestedDissection,
                 "metis" => {
                     let Some(exe) = &metis else { continue };
                     if cholmod.is_none() {
@@ -300,7 +301,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 Some(f) => {
                     let factor: f64 = f[2].parse().unwrap_or(f64::NAN);
                     (
-                        f[4].clone(),
+                        match f.get(6) {
+                            Some(stored) => format!("{}/{stored}", f[4]),
+                            None => f[4].clone(),
+                        },
                         f[1].clone(),
                         f[2].clone(),
                         format!("{:.2}", numeric_s / factor),
@@ -309,7 +313,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 None => ("-".into(), "-".into(), "-".into(), "-".into()),
             };
             println!(
-                "{n:>3} {dof_count:>8} {:>10} | {ordering_name:<9} {:>11} {symbolic_s:>9.3} {numeric_s:>7.3} | {c_l:>11} {c_an:>9} {c_fa:>8} {:>7} | {ratio:>6}  (faer solve {solve_s:.3})",
+                "{n:>3} {dof_count:>8} {:>10} | {ordering_name:<9} {:>11} {symbolic_s:>9.3} {numeric_s:>7.3} | {c_l:>19} {c_an:>9} {c_fa:>8} {:>7} | {ratio:>6}  (faer solve {solve_s:.3})",
                 plan.pattern.stored_entries(),
                 solver.factor_entries(),
                 cholmod_result.as_ref().map_or("-", |f| f[3].as_str()),

@@ -230,7 +230,8 @@ impl ElementScatter {
 /// Pattern plus scatter maps: everything assembly needs, computed once per step.
 #[derive(Clone, Debug)]
 pub struct AssemblyPlan {
-    pub pattern: SparsityPattern,
+    /// Shared with the mixed-precision solver, which computes its refinement residuals on it.
+    pub pattern: std::sync::Arc<SparsityPattern>,
     pub scatter: ElementScatter,
     pub elements: ElementDofTable,
 }
@@ -247,7 +248,7 @@ impl AssemblyPlan {
         let pattern = build_pattern(&elements, dof_count, kind)?;
         let scatter = build_scatter(&elements, &pattern);
         Ok(Self {
-            pattern,
+            pattern: std::sync::Arc::new(pattern),
             scatter,
             elements,
         })

@@ -590,6 +590,16 @@ pub fn run_step(
                 mb(8 * system.plan.pattern.stored_entries())
             );
         }
+        if let Some(p) = state.solver.as_ref().and_then(|s| s.precision_statistics()) {
+            eprintln!(
+                "step {}: precision: {} f32 factorizations, {} refinement steps, {} falls back to f64{}",
+                step + 1,
+                p.single_factorizations,
+                p.refinement_steps,
+                p.fallbacks,
+                p.fallback_reason.map(|r| format!(" ({r})")).unwrap_or_default()
+            );
+        }
     }
     Ok(stats)
 }

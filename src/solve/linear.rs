@@ -35,8 +35,9 @@ use faer::sparse::linalg::lu::{
     factorize_symbolic_lu, LuRef, LuSymbolicParams, NumericLu, SymbolicLu,
 };
 use faer::sparse::linalg::{LuError, SupernodalThreshold};
-use faer::sparse::SparseColMatRef;
+use faer::sparse::{SparseColMatRef, SymbolicSparseColMatRef};
 use faer::{Conj, MatMut, Par};
+use std::sync::Arc;
 use thiserror::Error;
 
 /// Failures of the linear solvers. Dof indices are global equation numbers in the caller's
@@ -125,7 +126,49 @@ pub struct SolverOptions {
     pub pivot_tolerance: f64,
     /// faer parallelism: `Par::Seq` or `Par::rayon(threads)`.
     pub parallelism: Par,
+    /// Arithmetic of the stored factor (symmetric solver only).
+    pub precision: FactorPrecision,
 }
+
+/// Arithmetic of a symmetric factorization.
+#[derive(Copy, Clone, Debug, Default, PartialEq, Eq)]
+pub enum FactorPrecision {
+    /// Factor and solve in f64.
+    #[default]
+    Double,
+    /// Factor in f32 and solve by iterative refinement in f64 (Langou, Luszczek, Kurzak,
+    /// Buttari, Dongarra, "Exploiting the performance of 32 bit floating point arithmetic in
+    /// obtaining 64 bit accuracy", SC 2006; LAPACK `dsposv`): each correction is a solve with
+    /// the f32 factor of the f64 residual `b − A x`, computed with the f64 matrix. Half the
+    /// factor's memory and about half its time; the solution meets the f64 backward error
+    /// ([`MIXED_BACKWARD_ERROR`]). A
+    /// factorization whose f32 pivots come near zero ([`SINGLE_PIVOT_FLOOR`]: the f64 zero-pivot
+    /// test cannot be made on f32 pivots) or a refinement that stalls falls back to f64, for
+    /// the rest of the solver's life (one step).
+    Mixed,
+}
+
+/// Where a mixed-precision solve stops: `‖b − A x‖∞ ≤ √n · ε₆₄ · ‖A‖∞ ‖x‖∞`, the normwise
+/// backward error of a backward-stable f64 solve (LAPACK `dsposv`'s test, with its factor
+/// `BWDMAX` = 1): the answer is as good as the f64 factorization's, which patch tests and
+/// exact linear answers need.
+pub const MIXED_BACKWARD_ERROR: f64 = f64::EPSILON;
+
+/// Refinement steps a mixed-precision solve may take; two or three suffice on the tangents
+/// measured (the contraction per step is ‖A⁻¹‖ ‖A − L̃D̃L̃ᵀ‖ ≈ 10⁻⁵).
+const MAX_REFINEMENT_STEPS: usize = 8;
+
+/// A refinement that stalls within this factor of the backward-error test has reached the
+/// f64 round-off floor (the test's √n is a bound, not a constant) and is accepted.
+const ROUND_OFF_FLOOR: f64 = 64.0;
+
+/// A step that reduces the residual by less than this factor counts as stalled: the f32
+/// factor is too inaccurate for this matrix and the solver falls back to f64.
+const REFINEMENT_STALL: f64 = 0.25;
+
+/// Smallest `|d_k| / |A_kk|` accepted from an f32 factorization: f32 rounding (2⁻²⁴) makes
+/// smaller pivots unreliable, and the zero-pivot test at `pivot_tolerance` (10⁻¹³) needs f64.
+pub const SINGLE_PIVOT_FLOOR: f64 = 1e-5;
 
 impl Default for SolverOptions {
     fn default() -> Self {
@@ -134,6 +177,7 @@ impl Default for SolverOptions {
             kernel: KernelChoice::default(),
             pivot_tolerance: 1e-13,
             parallelism: Par::Seq,
+            precision: FactorPrecision::Double,
         }
     }
 }
@@ -155,6 +199,23 @@ pub struct FactorStats {
     pub negative_pivots: usize,
     /// Smallest `|d_k| / |A_kk|` seen: a cheap conditioning indicator.
     pub smallest_pivot_ratio: f64,
+}
+
+/// faer's scratch for the numeric factorizations and a one-column solve in precision `T`.
+fn scratch<T: faer::traits::ComplexField>(symbolic: &SymbolicCholesky<u32>, par: Par) -> StackReq {
+    StackReq::any_of(&[
+        symbolic.factorize_numeric_llt_scratch::<T>(par, Default::default()),
+        symbolic.factorize_numeric_ldlt_scratch::<T>(par, Default::default()),
+        symbolic.solve_in_place_scratch::<T>(1, par),
+    ])
+}
+
+/// A zeroed vector, or the resources error instead of an abort when memory runs out.
+fn try_zeroed<T: Clone + Default>(len: usize) -> Result<Vec<T>, LinearSolveError> {
+    let mut v = Vec::new();
+    v.try_reserve_exact(len).map_err(resources)?;
+    v.resize(len, T::default());
+    Ok(v)
 }
 
 fn resources(e: impl std::fmt::Debug) -> LinearSolveError {
@@ -188,8 +249,13 @@ fn threshold(kernel: KernelChoice) -> SupernodalThreshold {
 /// as needed. Workspace is allocated once in `analyze`.
 pub struct SymmetricSolver {
     symbolic: SymbolicCholesky<u32>,
-    factor_values: Vec<f64>,
+    factor_values: FactorValues,
     factored: Option<SymmetricFactorization>,
+    /// The f64 matrix of the last factorization, kept by mixed-precision solvers for the
+    /// refinement residuals and the f64 fallback.
+    refinement: Option<RefinementMatrix>,
+    shared_pattern: Option<Arc<SparsityPattern>>,
+    precision_statistics: PrecisionStatistics,
     dof_count: usize,
     pattern_entries: usize,
     options: SolverOptions,
@@ -198,6 +264,102 @@ pub struct SymmetricSolver {
     workspace_bytes: usize,
     /// Diagonal of the last factored matrix in elimination order (pivot scale).
     permuted_diagonal: Vec<f64>,
+}
+
+/// The values of the factor, in the precision of the last factorization.
+enum FactorValues {
+    Double(Vec<f64>),
+    Single(Vec<f32>),
+}
+
+impl FactorValues {
+    fn bytes(&self) -> usize {
+        match self {
+            Self::Double(v) => 8 * v.len(),
+            Self::Single(v) => 4 * v.len(),
+        }
+    }
+    fn get(&self, k: usize) -> f64 {
+        match self {
+            Self::Double(v) => v[k],
+            Self::Single(v) => v[k] as f64,
+        }
+    }
+}
+
+/// A copy of the factored f64 matrix (lower triangle, compressed columns); the pattern is
+/// the assembly plan's, shared.
+struct RefinementMatrix {
+    pattern: Arc<SparsityPattern>,
+    values: Vec<f64>,
+    /// ‖A‖∞, the largest absolute row sum (both triangles).
+    norm_inf: f64,
+}
+
+impl RefinementMatrix {
+    fn new(pattern: Arc<SparsityPattern>, values: Vec<f64>) -> Self {
+        let mut matrix = Self {
+            pattern,
+            values,
+            norm_inf: 0.0,
+        };
+        matrix.update_norm();
+        matrix
+    }
+
+    fn update_norm(&mut self) {
+        let (col_ptr, row_idx) = (self.pattern.col_ptr(), self.pattern.row_idx());
+        let mut row_sums = vec![0.0; self.pattern.dof_count()];
+        for col in 0..self.pattern.dof_count() {
+            let range = col_ptr[col] as usize..col_ptr[col + 1] as usize;
+            for (&row, &a) in row_idx[range.clone()].iter().zip(&self.values[range]) {
+                row_sums[row as usize] += a.abs();
+                if row as usize != col {
+                    row_sums[col] += a.abs();
+                }
+            }
+        }
+        self.norm_inf = row_sums.iter().fold(0.0, |m: f64, &s| m.max(s));
+    }
+
+    /// `r = b − A x` with A symmetric, stored as its lower triangle.
+    fn residual(&self, b: &[f64], x: &[f64], r: &mut [f64]) {
+        r.copy_from_slice(b);
+        let (col_ptr, row_idx) = (self.pattern.col_ptr(), self.pattern.row_idx());
+        for (col, &x_col) in x.iter().enumerate() {
+            let range = col_ptr[col] as usize..col_ptr[col + 1] as usize;
+            let mut transposed = 0.0;
+            for (&row, &a) in row_idx[range.clone()].iter().zip(&self.values[range]) {
+                let row = row as usize;
+                r[row] -= a * x_col;
+                if row != col {
+                    transposed += a * x[row];
+                }
+            }
+            r[col] -= transposed;
+        }
+    }
+}
+
+/// What the mixed-precision path did (all zero for f64 solvers).
+#[derive(Copy, Clone, Debug, Default, PartialEq, Eq)]
+pub struct PrecisionStatistics {
+    /// Factorizations computed in f32.
+    pub single_factorizations: u32,
+    /// Refinement steps (f32 solves after the first, each with an f64 residual).
+    pub refinement_steps: u32,
+    /// Falls back to f64: 0 or 1, after which the solver stays in f64.
+    pub fallbacks: u32,
+    /// Why it fell back.
+    pub fallback_reason: Option<&'static str>,
+}
+
+fn norm(v: &[f64]) -> f64 {
+    v.iter().map(|x| x * x).sum::<f64>().sqrt()
+}
+
+fn norm_inf(v: &[f64]) -> f64 {
+    v.iter().fold(0.0, |m: f64, x| m.max(x.abs()))
 }
 
 impl std::fmt::Debug for SymmetricSolver {
@@ -258,17 +420,25 @@ impl SymmetricSolver {
         )
         .map_err(resources)?;
         let par = options.parallelism;
-        let req = StackReq::any_of(&[
-            symbolic.factorize_numeric_llt_scratch::<f64>(par, Default::default()),
-            symbolic.factorize_numeric_ldlt_scratch::<f64>(par, Default::default()),
-            symbolic.solve_in_place_scratch::<f64>(1, par),
-        ]);
+        let single = options.precision == FactorPrecision::Mixed;
+        let req = if single {
+            scratch::<f32>(&symbolic, par)
+        } else {
+            scratch::<f64>(&symbolic, par)
+        };
         let workspace = MemBuffer::try_new(req).map_err(resources)?;
-        let factor_values = vec![0.0; symbolic.len_val()];
+        let factor_values = if single {
+            FactorValues::Single(try_zeroed(symbolic.len_val())?)
+        } else {
+            FactorValues::Double(try_zeroed(symbolic.len_val())?)
+        };
         Ok(Self {
             symbolic,
             factor_values,
             factored: None,
+            refinement: None,
+            shared_pattern: None,
+            precision_statistics: PrecisionStatistics::default(),
             dof_count: n,
             pattern_entries: pattern.stored_entries(),
             options,
@@ -291,7 +461,32 @@ impl SymmetricSolver {
 
     /// Bytes held between factorizations: the factor's values and faer's scratch.
     pub fn memory_bytes(&self) -> (usize, usize) {
-        (8 * self.factor_values.len(), self.workspace_bytes)
+        (self.factor_values.bytes(), self.workspace_bytes)
+    }
+
+    /// What the mixed-precision path did so far.
+    pub fn precision_statistics(&self) -> PrecisionStatistics {
+        self.precision_statistics
+    }
+
+    /// Whether the next factorization is computed in f32.
+    fn single(&self) -> bool {
+        matches!(self.factor_values, FactorValues::Single(_))
+    }
+
+    /// Leave f32 for good: f64 factor storage and scratch.
+    fn fall_back(&mut self, reason: &'static str) -> Result<(), LinearSolveError> {
+        self.precision_statistics.fallbacks += 1;
+        self.precision_statistics.fallback_reason = Some(reason);
+        self.factored = None;
+        // Free the f32 storage before allocating the f64 one: the peak stays one factor.
+        self.factor_values = FactorValues::Double(Vec::new());
+        self.workspace = MemBuffer::new(StackReq::EMPTY);
+        let req = scratch::<f64>(&self.symbolic, self.options.parallelism);
+        self.workspace = MemBuffer::try_new(req).map_err(resources)?;
+        self.workspace_bytes = req.unaligned_bytes_required();
+        self.factor_values = FactorValues::Double(try_zeroed(self.symbolic.len_val())?);
+        Ok(())
     }
 
     /// Whether the supernodal kernel was selected.
@@ -342,7 +537,109 @@ impl SymmetricSolver {
                 0.0
             };
         }
-        let matrix = SparseColMatRef::new(pattern.faer_symbolic(), values);
+        if self.single() {
+            self.keep_matrix(pattern, values);
+            match self.factor_single(pattern.faer_symbolic(), values, kind, &original) {
+                Ok(stats) if stats.smallest_pivot_ratio >= SINGLE_PIVOT_FLOOR => {
+                    self.precision_statistics.single_factorizations += 1;
+                    self.factored = Some(kind);
+                    return Ok(stats);
+                }
+                Ok(_) => self.fall_back("an f32 pivot came below the f32 floor")?,
+                Err(_) => self.fall_back("the f32 factorization met a (near) zero pivot")?,
+            }
+            // The f64 path below needs no copy of the matrix.
+            self.refinement = None;
+        }
+        self.factor_double(pattern.faer_symbolic(), values, kind, &original)
+    }
+
+    /// Keep the f64 matrix for the refinement residuals (the caller's buffer changes). The
+    /// pattern is shared when it is the one given to [`SymmetricSolver::share_pattern`].
+    fn keep_matrix(&mut self, pattern: &SparsityPattern, values: &[f64]) {
+        if let Some(kept) = &mut self.refinement {
+            if std::ptr::eq(kept.pattern.as_ref(), pattern) {
+                kept.values.copy_from_slice(values);
+                kept.update_norm();
+                return;
+            }
+        }
+        let pattern = match &self.shared_pattern {
+            Some(shared) if std::ptr::eq(shared.as_ref(), pattern) => Arc::clone(shared),
+            _ => Arc::new(pattern.clone()),
+        };
+        self.refinement = Some(RefinementMatrix::new(pattern, values.to_vec()));
+    }
+
+    /// The pattern the matrices will come with, shared instead of copied by the
+    /// mixed-precision refinement.
+    pub fn share_pattern(&mut self, pattern: &Arc<SparsityPattern>) {
+        self.shared_pattern = Some(Arc::clone(pattern));
+    }
+
+    /// The f32 factorization (the f32 copy of the matrix lives only during it).
+    fn factor_single(
+        &mut self,
+        structure: SymbolicSparseColMatRef<'_, u32>,
+        values: &[f64],
+        kind: SymmetricFactorization,
+        original: &dyn Fn(usize) -> usize,
+    ) -> Result<FactorStats, LinearSolveError> {
+        let FactorValues::Single(factor) = &mut self.factor_values else {
+            return Err(LinearSolveError::NotFactored);
+        };
+        let single: Vec<f32> = values.iter().map(|&v| v as f32).collect();
+        let matrix = SparseColMatRef::new(structure, &single[..]);
+        let par = self.options.parallelism;
+        let stack = MemStack::new(&mut self.workspace);
+        let failed = match kind {
+            SymmetricFactorization::Llt => self
+                .symbolic
+                .factorize_numeric_llt(
+                    factor,
+                    matrix,
+                    faer::Side::Lower,
+                    LltRegularization::default(),
+                    par,
+                    stack,
+                    Default::default(),
+                )
+                .is_err(),
+            SymmetricFactorization::Ldlt => self
+                .symbolic
+                .factorize_numeric_ldlt(
+                    factor,
+                    matrix,
+                    faer::Side::Lower,
+                    LdltRegularization {
+                        dynamic_regularization_signs: None,
+                        dynamic_regularization_delta: f32::MIN_POSITIVE,
+                        dynamic_regularization_epsilon: f32::MIN_POSITIVE,
+                    },
+                    par,
+                    stack,
+                    Default::default(),
+                )
+                .is_err(),
+        };
+        if failed {
+            return Err(LinearSolveError::NonPositivePivot { dof: 0, pivot: 0.0 });
+        }
+        self.scan_pivots(kind, original)
+    }
+
+    /// The f64 factorization of `values` (pattern `structure`), with the pivot scan.
+    fn factor_double(
+        &mut self,
+        structure: SymbolicSparseColMatRef<'_, u32>,
+        values: &[f64],
+        kind: SymmetricFactorization,
+        original: &dyn Fn(usize) -> usize,
+    ) -> Result<FactorStats, LinearSolveError> {
+        let FactorValues::Double(factor) = &mut self.factor_values else {
+            return Err(LinearSolveError::NotFactored);
+        };
+        let matrix = SparseColMatRef::new(structure, values);
         let par = self.options.parallelism;
         let stack = MemStack::new(&mut self.workspace);
         match kind {
@@ -350,7 +647,7 @@ impl SymmetricSolver {
                 let failed = self
                     .symbolic
                     .factorize_numeric_llt(
-                        &mut self.factor_values,
+                        factor,
                         matrix,
                         faer::Side::Lower,
                         LltRegularization::default(),
@@ -363,13 +660,13 @@ impl SymmetricSolver {
                     // faer's `NonPositivePivot { index }` does not reliably name the column
                     // (supernodal kernels report block offsets), so the failing pivot is located
                     // by an LDLᵀ of the same matrix, which never stops at a negative pivot.
-                    return Err(self.locate_non_positive_pivot(pattern, values, &original));
+                    return Err(self.locate_non_positive_pivot(structure, values, original));
                 }
             }
             SymmetricFactorization::Ldlt => {
                 self.symbolic
                     .factorize_numeric_ldlt(
-                        &mut self.factor_values,
+                        factor,
                         matrix,
                         faer::Side::Lower,
                         continue_past_zero_pivots(),
@@ -385,7 +682,7 @@ impl SymmetricSolver {
                     )?;
             }
         }
-        let stats = self.scan_pivots(kind, &original)?;
+        let stats = self.scan_pivots(kind, original)?;
         self.factored = Some(kind);
         Ok(stats)
     }
@@ -393,14 +690,17 @@ impl SymmetricSolver {
     #[allow(clippy::neg_cmp_op_on_partial_ord)] // `!(d > t)` also catches NaN pivots, on purpose
     fn locate_non_positive_pivot(
         &mut self,
-        pattern: &SparsityPattern,
+        structure: SymbolicSparseColMatRef<'_, u32>,
         values: &[f64],
         original: &dyn Fn(usize) -> usize,
     ) -> LinearSolveError {
-        let matrix = SparseColMatRef::new(pattern.faer_symbolic(), values);
+        let FactorValues::Double(factor) = &mut self.factor_values else {
+            return LinearSolveError::NotFactored;
+        };
+        let matrix = SparseColMatRef::new(structure, values);
         let stack = MemStack::new(&mut self.workspace);
         let ldlt = self.symbolic.factorize_numeric_ldlt(
-            &mut self.factor_values,
+            factor,
             matrix,
             faer::Side::Lower,
             continue_past_zero_pivots(),
@@ -438,14 +738,14 @@ impl SymmetricSolver {
                     let ncols = end - begin;
                     let nrows = (sym.col_ptr_for_val()[s + 1] as usize - offset) / ncols.max(1);
                     for j in 0..ncols {
-                        pivots[begin + j] = values[offset + j * nrows + j];
+                        pivots[begin + j] = values.get(offset + j * nrows + j);
                     }
                 }
             }
             SymbolicCholeskyRaw::Simplicial(sym) => {
                 // Column k of L starts with its diagonal (rows sorted, lower triangle).
                 for (k, pivot) in pivots.iter_mut().enumerate() {
-                    *pivot = self.factor_values[sym.col_ptr()[k] as usize];
+                    *pivot = self.factor_values.get(sym.col_ptr()[k] as usize);
                 }
             }
         }
@@ -487,20 +787,109 @@ impl SymmetricSolver {
         Ok(stats)
     }
 
-    /// Solve `A x = rhs` in place with the last factorization.
+    /// Solve `A x = rhs` in place with the last factorization (mixed precision: refined to
+    /// f64's backward error, or solved again in f64 if the refinement stalls).
     pub fn solve_in_place(&mut self, rhs: &mut [f64]) -> Result<(), LinearSolveError> {
         check_len("right-hand side", self.dof_count, rhs.len())?;
         let kind = self.factored.ok_or(LinearSolveError::NotFactored)?;
         let par = self.options.parallelism;
         let stack = MemStack::new(&mut self.workspace);
-        let rhs = column(rhs);
+        match &self.factor_values {
+            FactorValues::Double(factor) => {
+                let rhs = column(rhs);
+                match kind {
+                    SymmetricFactorization::Llt => LltRef::new(&self.symbolic, factor)
+                        .solve_in_place_with_conj(Conj::No, rhs, par, stack),
+                    SymmetricFactorization::Ldlt => LdltRef::new(&self.symbolic, factor)
+                        .solve_in_place_with_conj(Conj::No, rhs, par, stack),
+                }
+                Ok(())
+            }
+            FactorValues::Single(_) => self.solve_refined(kind, rhs),
+        }
+    }
+
+    /// One solve with the f32 factor, in place.
+    fn solve_single(&mut self, kind: SymmetricFactorization, rhs: &mut [f32]) {
+        let FactorValues::Single(factor) = &self.factor_values else {
+            return;
+        };
+        let par = self.options.parallelism;
+        let stack = MemStack::new(&mut self.workspace);
+        let n = rhs.len();
+        let rhs = faer::MatMut::from_column_major_slice_mut(rhs, n, 1);
         match kind {
-            SymmetricFactorization::Llt => LltRef::new(&self.symbolic, &self.factor_values)
+            SymmetricFactorization::Llt => LltRef::new(&self.symbolic, factor)
                 .solve_in_place_with_conj(Conj::No, rhs, par, stack),
-            SymmetricFactorization::Ldlt => LdltRef::new(&self.symbolic, &self.factor_values)
+            SymmetricFactorization::Ldlt => LdltRef::new(&self.symbolic, factor)
                 .solve_in_place_with_conj(Conj::No, rhs, par, stack),
         }
-        Ok(())
+    }
+
+    /// Iterative refinement: x₀ = Ã⁻¹ b, x_{k+1} = x_k + Ã⁻¹ (b − A x_k), with Ã⁻¹ the f32
+    /// factor's solve and the residual in f64 (LAPACK `dsposv`). The right-hand sides handed
+    /// to f32 are scaled by ‖b‖ so that tiny or huge residuals neither underflow nor overflow.
+    fn solve_refined(
+        &mut self,
+        kind: SymmetricFactorization,
+        rhs: &mut [f64],
+    ) -> Result<(), LinearSolveError> {
+        let b = rhs.to_vec();
+        let b_norm = norm(&b);
+        if b_norm == 0.0 {
+            rhs.fill(0.0);
+            return Ok(());
+        }
+        let Some(matrix) = self.refinement.take() else {
+            return Err(LinearSolveError::NotFactored);
+        };
+        let mut correction: Vec<f32> = b.iter().map(|&v| (v / b_norm) as f32).collect();
+        self.solve_single(kind, &mut correction);
+        let mut x: Vec<f64> = correction.iter().map(|&c| c as f64 * b_norm).collect();
+        let mut residual = vec![0.0; b.len()];
+        let mut previous = f64::INFINITY;
+        let mut converged = false;
+        let backward = (b.len() as f64).sqrt() * MIXED_BACKWARD_ERROR * matrix.norm_inf;
+        for step in 0..=MAX_REFINEMENT_STEPS {
+            matrix.residual(&b, &x, &mut residual);
+            let r_norm = norm_inf(&residual);
+            let target = backward * norm_inf(&x);
+            if r_norm <= target {
+                converged = true;
+                break;
+            }
+            let stalled = r_norm.is_nan() || r_norm > REFINEMENT_STALL * previous;
+            if stalled || step == MAX_REFINEMENT_STEPS {
+                converged = r_norm <= ROUND_OFF_FLOOR * target;
+                break;
+            }
+            previous = r_norm;
+            for (c, &r) in correction.iter_mut().zip(&residual) {
+                *c = (r / r_norm) as f32;
+            }
+            self.solve_single(kind, &mut correction);
+            for (x, &c) in x.iter_mut().zip(&correction) {
+                *x += c as f64 * r_norm;
+            }
+            self.precision_statistics.refinement_steps += 1;
+        }
+        if converged {
+            rhs.copy_from_slice(&x);
+            self.refinement = Some(matrix);
+            return Ok(());
+        }
+        // The f32 factor is too coarse for this matrix: f64 from here on.
+        self.fall_back("the refinement stalled")?;
+        let structure = matrix.pattern.faer_symbolic();
+        let fwd: Option<Vec<u32>> = self.symbolic.perm().map(|p| p.arrays().0.to_vec());
+        let original = |k: usize| {
+            fwd.as_ref()
+                .and_then(|f| f.get(k))
+                .map_or(k, |&d| d as usize)
+        };
+        self.factor_double(structure, &matrix.values, kind, &original)?;
+        rhs.copy_from_slice(&b);
+        self.solve_in_place(rhs)
     }
 }
 
@@ -513,15 +902,19 @@ pub enum TangentSolver {
 }
 
 impl TangentSolver {
-    /// Symbolic analysis for the pattern's kind (METIS ordering for the symmetric case).
-    pub fn analyze(pattern: &SparsityPattern) -> Result<Self, LinearSolveError> {
+    /// Symbolic analysis for the pattern's kind (METIS ordering and mixed precision for the
+    /// symmetric case, which shares the pattern for its refinement).
+    pub fn analyze(pattern: &Arc<SparsityPattern>) -> Result<Self, LinearSolveError> {
         match pattern.kind() {
             PatternKind::SymmetricLower => {
                 let options = SolverOptions {
                     ordering: FillOrdering::NodeNestedDissection,
+                    precision: FactorPrecision::Mixed,
                     ..SolverOptions::default()
                 };
-                Ok(Self::Symmetric(SymmetricSolver::analyze(pattern, options)?))
+                let mut solver = SymmetricSolver::analyze(pattern, options)?;
+                solver.share_pattern(pattern);
+                Ok(Self::Symmetric(solver))
             }
             PatternKind::Full => Ok(Self::Unsymmetric(UnsymmetricSolver::analyze(
                 pattern,
@@ -548,6 +941,14 @@ impl TangentSolver {
         match self {
             Self::Symmetric(s) => s.solve_in_place(rhs),
             Self::Unsymmetric(s) => s.solve_in_place(rhs),
+        }
+    }
+
+    /// What the mixed-precision path of the symmetric solver did (None for LU).
+    pub fn precision_statistics(&self) -> Option<PrecisionStatistics> {
+        match self {
+            Self::Symmetric(s) => Some(s.precision_statistics()),
+            Self::Unsymmetric(_) => None,
         }
     }
 
@@ -973,11 +1374,14 @@ mod tests {
             FillOrdering::Identity,
         ] {
             for kernel in [KernelChoice::Supernodal, KernelChoice::Simplicial] {
-                all.push(SolverOptions {
-                    ordering: ordering.clone(),
-                    kernel,
-                    ..Default::default()
-                });
+                for precision in [FactorPrecision::Double, FactorPrecision::Mixed] {
+                    all.push(SolverOptions {
+                        ordering: ordering.clone(),
+                        kernel,
+                        precision,
+                        ..Default::default()
+                    });
+                }
             }
         }
         all
@@ -1192,6 +1596,119 @@ mod tests {
     }
 
     /// Requirement: supervariables of a 3-dof-per-node pattern are the nodes.
+    /// Requirement: a mixed-precision solve (f32 factor, f64 refinement) of an FE-like SPD
+    /// matrix reaches f64's backward error ([`MIXED_BACKWARD_ERROR`]) in a few steps, agrees
+    /// with the f64 solve, stores half the factor, and keeps the same refinement across solves.
+    #[test]
+    fn mixed_precision_refines_to_the_double_solution() {
+        let n = 200;
+        let (plan, values) = spring_chain(
+            n,
+            PatternKind::SymmetricLower,
+            |e| spring(1.0 + (e % 7) as f64),
+            |d| 1e-3 * (1 + d % 3) as f64,
+        );
+        let b = rhs(n);
+        let reference = dense(&plan, &values)
+            .lu()
+            .solve(&DVector::from_vec(b.clone()))
+            .unwrap();
+        let options = |precision| SolverOptions {
+            ordering: FillOrdering::NodeNestedDissection,
+            precision,
+            ..Default::default()
+        };
+        let mut double =
+            SymmetricSolver::analyze(&plan.pattern, options(FactorPrecision::Double)).unwrap();
+        let mut mixed =
+            SymmetricSolver::analyze(&plan.pattern, options(FactorPrecision::Mixed)).unwrap();
+        let pattern = std::sync::Arc::new(plan.pattern.clone());
+        mixed.share_pattern(&pattern);
+        double
+            .factor(&plan.pattern, &values, SymmetricFactorization::Ldlt)
+            .unwrap();
+        mixed
+            .factor(&pattern, &values, SymmetricFactorization::Ldlt)
+            .unwrap();
+        assert_eq!(2 * mixed.memory_bytes().0, double.memory_bytes().0);
+        for solve in 1..=3 {
+            let b: Vec<f64> = b.iter().map(|v| v * solve as f64).collect();
+            let mut x = b.clone();
+            mixed.solve_in_place(&mut x).unwrap();
+            let mut r = vec![0.0; n];
+            let kept = mixed.refinement.as_ref().unwrap();
+            kept.residual(&b, &x, &mut r);
+            let target = (n as f64).sqrt() * MIXED_BACKWARD_ERROR * kept.norm_inf * norm_inf(&x);
+            assert!(
+                norm_inf(&r) <= ROUND_OFF_FLOOR * target,
+                "{:e} vs {target:e}",
+                norm_inf(&r)
+            );
+            // As good as the f64 factorization's own answer.
+            let mut y = b.clone();
+            double.solve_in_place(&mut y).unwrap();
+            let mut r_double = vec![0.0; n];
+            kept.residual(&b, &y, &mut r_double);
+            assert!(
+                norm(&r) <= 4.0 * norm(&r_double) + 1e-15 * norm(&b),
+                "mixed {:e}, double {:e}",
+                norm(&r),
+                norm(&r_double)
+            );
+            let scaled: DVector<f64> = &reference * solve as f64;
+            assert_close(&x, &scaled, 1e-10);
+            assert_close(&y, &scaled, 1e-10);
+        }
+        let stats = mixed.precision_statistics();
+        assert_eq!((stats.single_factorizations, stats.fallbacks), (1, 0));
+        assert!((3..=9).contains(&stats.refinement_steps), "{stats:?}");
+        let mut zero = vec![0.0; n];
+        mixed.solve_in_place(&mut zero).unwrap();
+        assert!(zero.iter().all(|&v| v == 0.0));
+    }
+
+    /// Requirement: a matrix too ill-conditioned for an f32 factor (springs from 1 down to
+    /// 10⁻⁹ in series) makes the mixed solver fall back to f64, once, with an accurate answer.
+    #[test]
+    fn mixed_precision_falls_back_to_double_on_an_ill_conditioned_matrix() {
+        let n = 40;
+        let (plan, values) = spring_chain(
+            n,
+            PatternKind::SymmetricLower,
+            |e| spring(10f64.powi(-((e % 10) as i32))),
+            |d| if d == 0 { 1.0 } else { 0.0 },
+        );
+        let b = rhs(n);
+        let reference = dense(&plan, &values)
+            .lu()
+            .solve(&DVector::from_vec(b.clone()))
+            .unwrap();
+        let mut solver = SymmetricSolver::analyze(
+            &plan.pattern,
+            SolverOptions {
+                ordering: FillOrdering::NodeNestedDissection,
+                precision: FactorPrecision::Mixed,
+                ..Default::default()
+            },
+        )
+        .unwrap();
+        for _ in 0..2 {
+            solver
+                .factor(&plan.pattern, &values, SymmetricFactorization::Ldlt)
+                .unwrap();
+            let mut x = b.clone();
+            solver.solve_in_place(&mut x).unwrap();
+            let scale = reference.amax();
+            for (a, r) in x.iter().zip(reference.iter()) {
+                assert!((a - r).abs() <= 1e-6 * scale, "{a} vs {r}");
+            }
+        }
+        let stats = solver.precision_statistics();
+        assert_eq!(stats.fallbacks, 1, "{stats:?}");
+        assert!(stats.fallback_reason.is_some());
+        assert!(!solver.single());
+    }
+
     #[test]
     fn supervariables_group_node_dofs() {
         let mut table = ElementDofTable::new();
