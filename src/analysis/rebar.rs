@@ -14,7 +14,7 @@ use super::system::LinearConstraints;
 use crate::deck::source::Span;
 use crate::diag::Diagnostic;
 use crate::element::rebar::{
-    surface_layer_points, CordPoint, CordResult, IsoparametricLayer, LayerAxes, LayerError,
+    surface_layer_points, CordLaw, CordPoint, CordResult, IsoparametricLayer, LayerAxes, LayerError,
 };
 use crate::element::shape::Shape;
 use crate::model::element_type::ElementType;
@@ -34,8 +34,8 @@ pub struct RebarInstance {
     pub line: usize,
     /// Area of one bar.
     pub area: f64,
-    /// Cord Young's modulus (`*ELASTIC` E).
-    pub modulus: f64,
+    /// Cord law (`*ELASTIC` E, or `*HYPERELASTIC` in uniaxial stress).
+    pub law: CordLaw,
     pub points: Vec<CordPoint>,
     /// Global dofs: the host element's, `3·node + component`.
     pub dofs: Vec<u32>,
@@ -106,8 +106,8 @@ impl Rebars {
             let Some(mi) = rebar.material.index else {
                 continue; // reported by the deck reader
             };
-            let modulus = match cord_modulus(model, mi, rebar.material.name.span) {
-                Ok(m) => m,
+            let law = match cord_law(model, mi, rebar.material.name.span) {
+                Ok(law) => law,
                 Err(d) => {
                     errors.push(d);
                     continue;
@@ -207,7 +207,7 @@ impl Rebars {
                             continue;
                         }
                     };
-                    out.push_instance(e, ri, li, area, modulus, points, mesh, &mut slots);
+                    out.push_instance(e, ri, li, area, law.clone(), points, mesh, &mut slots);
                 }
             }
         }
@@ -269,8 +269,8 @@ impl Rebars {
                 let Some(mi) = layer.material.index else {
                     continue;
                 };
-                let modulus = match cord_modulus(model, mi, layer.material.name.span) {
-                    Ok(m) => m,
+                let law = match cord_law(model, mi, layer.material.name.span) {
+                    Ok(law) => law,
                     Err(d) => {
                         errors.push(d);
                         continue;
@@ -357,7 +357,7 @@ impl Rebars {
                             continue;
                         }
                     };
-                    out.push_instance(e, si, li, area, modulus, points, mesh, &mut slots);
+                    out.push_instance(e, si, li, area, law.clone(), points, mesh, &mut slots);
                 }
             }
         }
@@ -375,7 +375,7 @@ impl Rebars {
         rebar: usize,
         line: usize,
         area: f64,
-        modulus: f64,
+        law: CordLaw,
         points: Vec<CordPoint>,
         mesh: &Mesh,
         slots: &mut [usize],
@@ -397,7 +397,7 @@ impl Rebars {
             rebar,
             line,
             area,
-            modulus,
+            law,
             points,
             dofs,
             result_offset,
@@ -438,13 +438,7 @@ impl Rebars {
             local.resize(inst.dofs.len(), 0.0);
             for (q, p) in inst.points.iter().enumerate() {
                 let r = crate::element::rebar::cord_point(
-                    p,
-                    inst.area,
-                    inst.modulus,
-                    &ue,
-                    kinematics,
-                    &mut local,
-                    None,
+                    p, inst.area, &inst.law, &ue, kinematics, &mut local, None,
                 );
                 energy += r.energy;
                 self.results[inst.result_offset + q] = r;
@@ -479,8 +473,11 @@ impl Rebars {
             }));
             local.clear();
             local.resize(nodes, 0.0);
+            // The small-strain axial modulus (E, or E₀ of a hyperelastic cord), as for the
+            // elements' wave speeds.
+            let modulus = inst.law.initial_modulus();
             for p in &inst.points {
-                crate::element::rebar::row_stiffness(p, inst.modulus, &weights, &mut local);
+                crate::element::rebar::row_stiffness(p, modulus, &weights, &mut local);
             }
             for (a, k) in local.iter().enumerate() {
                 let d = inst.dofs[3 * a];
@@ -536,7 +533,7 @@ pub fn assemble_instance(
         *r = crate::element::rebar::cord_point(
             p,
             inst.area,
-            inst.modulus,
+            &inst.law,
             &ue[..n],
             kinematics,
             force,
@@ -616,48 +613,76 @@ pub fn is_membrane_element(model: &Model, e: ElemIx) -> bool {
         .is_some_and(|s| matches!(s.kind, SectionKind::Membrane { .. }))
 }
 
-/// Cord modulus of a rebar material, or the diagnostic.
-fn cord_modulus(model: &Model, mi: usize, named_at: Span) -> Result<f64, Diagnostic> {
+/// The cord law of a rebar material, or the diagnostic: `*ELASTIC` (E; ν unused) or a
+/// `*HYPERELASTIC` form in uniaxial stress (`material::cord`). Stateful behaviours and
+/// `*ELASTIC` together with `*HYPERELASTIC` are refused.
+fn cord_law(model: &Model, mi: usize, named_at: Span) -> Result<CordLaw, Diagnostic> {
     let material = &model.materials.list[mi];
-    let modulus = match (&material.elastic, &material.hyperelastic) {
-        (Some(e), None)
-            if material.hysteresis.is_none()
-                && material.viscoelastic.is_none()
-                && material.mullins.is_none() =>
-        {
-            e.youngs_modulus.value
-        }
-        _ => {
-            return Err(Diagnostic::error(
-                "tread::run::rebar_material",
-                format!(
-                    "not supported yet: rebar material {} must be a plain *ELASTIC material",
-                    material.name
-                ),
-            )
+    let refuse = |message: String, help: &str| {
+        Diagnostic::error("tread::run::rebar_material", message)
             .with_label(named_at, "the cord material")
             .with_label(material.origin, "defined here")
-            .with_help("give the cords *ELASTIC (E; ν is not used): cords carry axial force only"))
-        }
+            .with_help(help.to_string())
     };
-    if !(modulus > 0.0 && modulus.is_finite()) {
-        return Err(Diagnostic::error(
-            "tread::run::rebar_material",
+    let stateful = [
+        (material.hysteresis.is_some(), "*HYSTERESIS"),
+        (material.viscoelastic.is_some(), "*VISCOELASTIC"),
+        (material.mullins.is_some(), "*MULLINS EFFECT"),
+        (material.plastic_network.is_some(), "*PLASTIC NETWORK"),
+    ];
+    if let Some((_, what)) = stateful.iter().find(|(present, _)| *present) {
+        return Err(refuse(
             format!(
-                "the cord modulus of material {} must be positive (E = {modulus:e})",
+                "not supported yet: rebar material {} with {what}: cords take a stateless law",
                 material.name
             ),
-        )
-        .with_label(
-            material
-                .elastic
-                .as_ref()
-                .map_or(material.origin, |e| e.origin),
-            "these constants",
-        )
-        .with_help("give a positive Young's modulus on *ELASTIC"));
+            "give the cords a material of their own with *ELASTIC or *HYPERELASTIC only (cords carry axial force only; their history is not tracked)",
+        ));
     }
-    Ok(modulus)
+    match (&material.elastic, &material.hyperelastic) {
+        (Some(e), None) => {
+            let modulus = e.youngs_modulus.value;
+            if !(modulus > 0.0 && modulus.is_finite()) {
+                return Err(Diagnostic::error(
+                    "tread::run::rebar_material",
+                    format!(
+                        "the cord modulus of material {} must be positive (E = {modulus:e})",
+                        material.name
+                    ),
+                )
+                .with_label(e.origin, "these constants")
+                .with_help("give a positive Young's modulus on *ELASTIC"));
+            }
+            Ok(CordLaw::Linear { modulus })
+        }
+        (None, Some(h)) => {
+            let law = crate::material::registry::hyperelastic_law(&h.form)
+                .and_then(|law| crate::material::cord::UniaxialStress::new(law.into()))
+                .map_err(|message| {
+                    Diagnostic::error(
+                        "tread::run::rebar_material",
+                        format!("cord material {}: {message}", material.name),
+                    )
+                    .with_label(h.origin, "these constants")
+                    .with_help("check the *HYPERELASTIC constants")
+                })?;
+            Ok(CordLaw::Hyperelastic(law))
+        }
+        (Some(_), Some(_)) => Err(refuse(
+            format!(
+                "not supported yet: rebar material {} has both *ELASTIC and *HYPERELASTIC (which one the cords follow is ambiguous)",
+                material.name
+            ),
+            "keep one of them: *ELASTIC (E) for a cord linear in the log strain, or *HYPERELASTIC for a rubber-like cord in uniaxial stress",
+        )),
+        (None, None) => Err(refuse(
+            format!(
+                "rebar material {} has no *ELASTIC or *HYPERELASTIC behaviour",
+                material.name
+            ),
+            "give the cords *ELASTIC (E; ν is not used) or *HYPERELASTIC",
+        )),
+    }
 }
 
 /// `*EMBEDDED ELEMENT`: every node of the embedded elements that is not a node of a host
@@ -835,4 +860,61 @@ fn locate(
     shape.eval([xi[0], xi[1], xi[2]], &mut values, &mut natural);
     let inside = xi.iter().all(|v| v.abs() <= 1.0 + tolerance);
     inside.then_some(([xi[0], xi[1], xi[2]], values))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::material::cord::UniaxialStress;
+    use crate::material::hyperelastic::ReducedPolynomial;
+
+    fn instance(law: CordLaw) -> Rebars {
+        let reference: Vec<[f64; 3]> = Shape::Hex8
+            .natural_nodes()
+            .iter()
+            .map(|xi| xi.map(|v| 0.5 * (v + 1.0)))
+            .collect();
+        let layer = IsoparametricLayer {
+            direction: 3,
+            edge: 1,
+            fraction: 0.5,
+            angle: 0.0,
+        };
+        let points = layer.points(Shape::Hex8, &reference, 0.01, 0.1).unwrap();
+        Rebars {
+            instances: vec![RebarInstance {
+                element: 0,
+                rebar: 0,
+                line: 0,
+                area: 0.01,
+                law,
+                points,
+                dofs: (0..24).collect(),
+                result_offset: 0,
+                slot: 0,
+            }],
+            results: vec![CordResult::default(); 4],
+            max_points_per_element: 4,
+        }
+    }
+
+    /// Requirement (explicit stable increment): a hyperelastic cord enters the bound with its
+    /// small-strain axial modulus, E₀ = 3 μ₀ incompressible and 9 K₀ μ₀/(3 K₀ + μ₀) with
+    /// D1 > 0: the same increment as a linear cord of that modulus.
+    #[test]
+    fn hyperelastic_cords_bound_the_increment_with_their_initial_modulus() {
+        let mass = vec![1e-3; 24];
+        let constraints = LinearConstraints::default();
+        for (d1, e0) in [(0.0, 150.0), (0.01, 9.0 * 200.0 * 50.0 / (600.0 + 50.0))] {
+            let law = ReducedPolynomial::neo_hooke(25.0, d1).unwrap();
+            let hyper =
+                CordLaw::Hyperelastic(UniaxialStress::new(std::sync::Arc::new(law)).unwrap());
+            let a = instance(hyper).stable_increment(&mass, &constraints);
+            let b = instance(CordLaw::Linear { modulus: e0 }).stable_increment(&mass, &constraints);
+            assert!(
+                a.is_finite() && (a - b).abs() < 1e-12 * b,
+                "D1 = {d1}: {a} vs {b}"
+            );
+        }
+    }
 }

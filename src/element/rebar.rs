@@ -9,20 +9,22 @@
 //!
 //! ```text
 //! t = F a₀ = a₀ + Σ_a u_a g_a,   λ = |t|,   ε = ln λ          (Abaqus: ε = ½ ln(g/G))
-//! σ = E ε                        (*ELASTIC E; ν is not used)
+//! σ = τ(λ),  m = dτ/dε            (the cord law, `material::cord`: *ELASTIC σ = E ε, m = E;
+//!                                 *HYPERELASTIC in uniaxial stress, τ = λ P)
 //! ΔV = (A/s) |X,r₁ × X,r₂| W     (reference volume of the smeared layer at the point)
 //! δW = ΔV σ δε,   δε = t·δt/λ²
 //! f_a  = ΔV σ g_a t/λ²
-//! K_ab = ΔV g_a g_b [ E t⊗t/λ⁴ + σ (I − 2 t⊗t/λ²)/λ² ]
-//! RBFOR = A σ / λ                (the force the cord transmits: the integration volume is
-//!                                 the reference one, so the cord volume is conserved and
-//!                                 its current area is A/λ)
+//! K_ab = ΔV g_a g_b [ m t⊗t/λ⁴ + σ (I − 2 t⊗t/λ²)/λ² ]
+//! RBFOR = A σ / λ = A P          (the force the cord transmits: nominal stress times the
+//!                                 reference bar area; for the linear cord, whose volume is
+//!                                 conserved, the current area is A/λ)
 //! ```
 //!
-//! Under small kinematics (`NLGEOM=NO`): ε = a₀ · ∇u a₀, f_a = ΔV E ε g_a a₀,
-//! K_ab = ΔV E g_a g_b a₀⊗a₀, RBFOR = A σ.
+//! Under small kinematics (`NLGEOM=NO`): ε = a₀ · ∇u a₀, σ = σ(ε), m = dσ/dε,
+//! f_a = ΔV σ g_a a₀, K_ab = ΔV m g_a g_b a₀⊗a₀, RBFOR = A σ.
 //!
-//! The cord energy per unit reference volume is ½ E ε² (it adds to SENER's total ALLSE).
+//! The cord energy per unit reference volume is the law's W (½ E ε² for `*ELASTIC`; it adds
+//! to SENER's total ALLSE).
 //! RBANG is the angle, in degrees, of the current cord t from the current image F e₁ of
 //! the layer's local 1-direction e₁, measured in the current layer plane spanned by F e₁
 //! and F e₂ (positive from F e₁ towards F e₂).
@@ -34,6 +36,7 @@
 
 use super::shape::Shape;
 use super::{Kinematics, MAX_ELEMENT_NODES};
+pub use crate::material::cord::{AxialResponse, CordLaw};
 use nalgebra::{Matrix3, Vector3};
 
 /// One integration point of a rebar layer inside a host element.
@@ -58,17 +61,17 @@ pub struct CordResult {
     pub angle: f64,
     /// Cord stretch λ.
     pub stretch: f64,
-    /// Strain energy of the point (absolute: ΔV ½ E ε²).
+    /// Strain energy of the point (absolute: ΔV W, ΔV ½ E ε² for a linear cord).
     pub energy: f64,
 }
 
 /// Force (added to `force`, local dof `3·node + component`) and tangent (added to
 /// `stiffness`, column-major, when given) of one cord point with bar area `area` and cord
-/// modulus `modulus`, at nodal displacements `u` of the host element.
+/// law `law`, at nodal displacements `u` of the host element.
 pub fn cord_point(
     point: &CordPoint,
     area: f64,
-    modulus: f64,
+    law: &CordLaw,
     u: &[[f64; 3]],
     kinematics: Kinematics,
     force: &mut [f64],
@@ -96,8 +99,11 @@ pub fn cord_point(
         Kinematics::Finite => {
             let lambda = t.norm().max(f64::MIN_POSITIVE);
             let l2 = lambda * lambda;
-            let strain = lambda.ln();
-            let sigma = modulus * strain;
+            let AxialResponse {
+                stress: sigma,
+                modulus,
+                energy,
+            } = law.finite(lambda);
             for a in 0..n {
                 for i in 0..3 {
                     force[3 * a + i] += dv * sigma * ga[a] * t[i] / l2;
@@ -124,12 +130,16 @@ pub fn cord_point(
                 force: area * sigma / lambda,
                 angle,
                 stretch: lambda,
-                energy: dv * 0.5 * modulus * strain * strain,
+                energy: dv * energy,
             }
         }
         Kinematics::Small => {
             let strain = a0.dot(&((f - Matrix3::identity()) * a0));
-            let sigma = modulus * strain;
+            let AxialResponse {
+                stress: sigma,
+                modulus,
+                energy,
+            } = law.small(strain);
             for a in 0..n {
                 for i in 0..3 {
                     force[3 * a + i] += dv * sigma * ga[a] * a0[i];
@@ -151,7 +161,7 @@ pub fn cord_point(
                 force: area * sigma,
                 angle,
                 stretch: 1.0 + strain,
-                energy: dv * 0.5 * modulus * strain * strain,
+                energy: dv * energy,
             }
         }
     }
@@ -568,11 +578,28 @@ mod tests {
             .collect()
     }
 
+    /// A linear cord, an incompressible and a compressible hyperelastic one (moduli of the
+    /// order of the linear one's, so that one tolerance fits all).
+    fn laws() -> Vec<CordLaw> {
+        use crate::material::cord::UniaxialStress;
+        use crate::material::hyperelastic::ReducedPolynomial;
+        let neo = |d1| {
+            let law = ReducedPolynomial::yeoh(150.0, 20.0, 3.0, &[d1]).unwrap();
+            CordLaw::Hyperelastic(UniaxialStress::new(std::sync::Arc::new(law)).unwrap())
+        };
+        vec![CordLaw::Linear { modulus: 1000.0 }, neo(0.0), neo(0.004)]
+    }
+
     /// Requirement: the cord tangent is the derivative of the cord forces (finite
-    /// differences, relative error < 1e-6), under finite and small kinematics.
+    /// differences, relative error < 1e-6), under finite and small kinematics, for linear
+    /// and hyperelastic cords.
     #[test]
     fn tangent_matches_finite_differences() {
-        for shape in [Shape::Hex8, Shape::Hex20] {
+        for (shape, law) in [Shape::Hex8, Shape::Hex20]
+            .into_iter()
+            .flat_map(|s| laws().into_iter().map(move |l| (s, l)))
+        {
+            let law = &law;
             let (_, points) = cords(shape);
             let n = shape.node_count();
             let ndof = 3 * n;
@@ -582,7 +609,7 @@ mod tests {
                     let mut f = vec![0.0; ndof];
                     let mut k = k;
                     for p in &points {
-                        cord_point(p, 0.3, 1000.0, u, kinematics, &mut f, k.as_deref_mut());
+                        cord_point(p, 0.3, law, u, kinematics, &mut f, k.as_deref_mut());
                     }
                     f
                 };
@@ -616,21 +643,28 @@ mod tests {
         }
     }
 
-    /// Requirement: the forces are the derivative of the cord energy (finite differences).
+    /// Requirement: the forces are the derivative of the cord energy (finite differences),
+    /// for linear and hyperelastic cords.
     #[test]
     fn forces_are_the_gradient_of_the_energy() {
+        for law in &laws() {
+            energy_gradient(law);
+        }
+    }
+
+    fn energy_gradient(law: &CordLaw) {
         let (_, points) = cords(Shape::Hex8);
         let u = displacement(8, 0.1);
         let energy = |u: &[[f64; 3]]| -> f64 {
             let mut f = vec![0.0; 24];
             points
                 .iter()
-                .map(|p| cord_point(p, 0.3, 1000.0, u, Kinematics::Finite, &mut f, None).energy)
+                .map(|p| cord_point(p, 0.3, law, u, Kinematics::Finite, &mut f, None).energy)
                 .sum()
         };
         let mut f = vec![0.0; 24];
         for p in &points {
-            cord_point(p, 0.3, 1000.0, &u, Kinematics::Finite, &mut f, None);
+            cord_point(p, 0.3, law, &u, Kinematics::Finite, &mut f, None);
         }
         let h = 1e-6;
         for dof in 0..24 {
@@ -659,7 +693,15 @@ mod tests {
             .collect();
         let mut f = vec![0.0; 24];
         for p in &points {
-            let r = cord_point(p, 0.2, 500.0, &u, Kinematics::Finite, &mut f, None);
+            let r = cord_point(
+                p,
+                0.2,
+                &CordLaw::Linear { modulus: 500.0 },
+                &u,
+                Kinematics::Finite,
+                &mut f,
+                None,
+            );
             assert!(r.force.abs() < 1e-12 && r.angle.abs() < 1e-9, "{r:?}");
         }
         assert!(f.iter().all(|v| v.abs() < 1e-12));
@@ -669,7 +711,15 @@ mod tests {
             .map(|p| [(lambda - 1.0) * p[0], 0.0, 0.0])
             .collect();
         for p in &points {
-            let r = cord_point(p, 0.2, 500.0, &u, Kinematics::Finite, &mut f, None);
+            let r = cord_point(
+                p,
+                0.2,
+                &CordLaw::Linear { modulus: 500.0 },
+                &u,
+                Kinematics::Finite,
+                &mut f,
+                None,
+            );
             let exact = 0.2 * 500.0 * lambda.ln() / lambda;
             assert!((r.force - exact).abs() < 1e-12 * exact, "{r:?}");
             assert!((r.stretch - lambda).abs() < 1e-12);

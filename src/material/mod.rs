@@ -248,6 +248,7 @@ pub trait Material: Send + Sync + std::fmt::Debug {
 
 pub mod batch;
 pub mod check;
+pub mod cord;
 pub mod exponential_map;
 pub mod fit;
 pub mod homogeneous;

@@ -33,10 +33,16 @@ const CUBE: &str = "*NODE
 /// A unit cube pulled along X to `stretch` (lateral faces free, symmetry planes), with the
 /// rubber `matrix`, the `*REBAR` blocks `rebar` and cord modulus `cord_modulus`.
 fn deck(matrix: &str, rebar: &str, cord_modulus: f64, stretch: f64, nlgeom: bool) -> String {
+    let cord = format!("*ELASTIC\n{cord_modulus}, 0.3\n");
+    cord_deck(matrix, rebar, &cord, stretch, nlgeom)
+}
+
+/// [`deck`] with the cord material's behaviours `cord` (keyword lines and data).
+fn cord_deck(matrix: &str, rebar: &str, cord: &str, stretch: f64, nlgeom: bool) -> String {
     let u = stretch - 1.0;
     let nlgeom = if nlgeom { "YES" } else { "NO" };
     format!(
-        "*HEADING\nrebar cube\n{CUBE}*MATERIAL, NAME=RUBBER\n{matrix}*MATERIAL, NAME=CORD\n*ELASTIC\n{cord_modulus}, 0.3\n{rebar}\
+        "*HEADING\nrebar cube\n{CUBE}*MATERIAL, NAME=RUBBER\n{matrix}*MATERIAL, NAME=CORD\n{cord}{rebar}\
          *BOUNDARY\nXMIN, 1, 1\nYMIN, 2, 2\nBOTTOM, 3, 3\n*STEP, NLGEOM={nlgeom}, INC=100\n*STATIC\n0.1, 1.\n\
          *BOUNDARY\nXMAX, 1, 1, {u}\n*OUTPUT, FIELD\n*NODE OUTPUT\nU, RF\n*ELEMENT OUTPUT\nS, RBFOR, RBANG\n\
          *OUTPUT, HISTORY\n*NODE OUTPUT, NSET=XMAX\nRF1\n*EL PRINT, ELSET=CUBE\nRBFOR\n*END STEP\n"
@@ -538,4 +544,287 @@ fn embedded_layer_in_explicit_matches_static() {
         summary.steps[0].increments,
         plain.steps[0].increments
     );
+}
+
+/// Incompressible neo-Hooke cords, C10 = 25 (μ₀ = 50, E₀ = 3 μ₀ = 150): uniaxial nominal
+/// stress P = 2 C10 (λ − λ⁻²) and energy W = C10 (λ² + 2/λ − 3) per reference volume.
+const NEO_CORD: &str = "*HYPERELASTIC, NEO HOOKE\n25., 0.\n";
+const NEO_CORD_C10: f64 = 25.0;
+
+fn neo_cord_nominal(stretch: f64) -> f64 {
+    2.0 * NEO_CORD_C10 * (stretch - stretch.powi(-2))
+}
+
+fn neo_cord_energy(stretch: f64) -> f64 {
+    NEO_CORD_C10 * (stretch * stretch + 2.0 / stretch - 3.0)
+}
+
+/// The law of the first material of a deck with `behaviours`.
+fn law_of(behaviours: &str) -> Box<dyn tread::material::Material> {
+    let text = format!("{CUBE}*MATERIAL, NAME=RUBBER\n{behaviours}");
+    let (_, model, diags) = tread::load_text(Path::new("law.inp"), &text, &Default::default());
+    assert!(!diags.has_errors());
+    tread::material::registry::build(&model.materials.list[0]).unwrap()
+}
+
+/// The cube deck of [`cord_deck`] with fixed increments `increment` and the energies in the
+/// history output.
+fn energy_deck(matrix: &str, rebar: &str, cord: &str, stretch: f64, increment: f64) -> String {
+    cord_deck(matrix, rebar, cord, stretch, true)
+        .replace(
+            "*STATIC\n0.1, 1.\n",
+            &format!("*STATIC, DIRECT\n{increment}, 1.\n"),
+        )
+        .replace("RF1\n", "RF1\n*ENERGY OUTPUT\nALLSE, ALLWK\n")
+}
+
+/// Requirement (issue 7, item 5: hyperelastic cords): a cube with `*HYPERELASTIC` cords
+/// along the load, stretched to λ = 2 under NLGEOM, has the rule-of-mixtures reaction
+/// RF1 = P_matrix(λ) + (width/s) A P_cord(λ) with the cords' closed-form uniaxial nominal
+/// stress (incompressible neo-Hooke; a compressible Mooney-Rivlin against the independent
+/// homogeneous point driver), RBFOR = A P_cord by hand, ALLSE = W_matrix + (A/s) W_cord, and
+/// ALLWK (trapezoid rule on the reactions) agrees with ALLSE.
+#[test]
+fn hyperelastic_cords_follow_the_rule_of_mixtures() {
+    let matrix = "*HYPERELASTIC, NEO HOOKE\n0.5, 0.02\n";
+    let stretch = 2.0;
+    let mooney = "*HYPERELASTIC, MOONEY-RIVLIN\n20., 5., 0.002\n";
+    let host = homogeneous::solve(&*neo_hooke(), LoadMode::Uniaxial, stretch).unwrap();
+    let driver = homogeneous::solve(&*law_of(mooney), LoadMode::Uniaxial, stretch).unwrap();
+    for (name, cord, nominal, energy) in [
+        (
+            "neo",
+            NEO_CORD,
+            neo_cord_nominal(stretch),
+            neo_cord_energy(stretch),
+        ),
+        (
+            "mooney",
+            mooney,
+            driver.nominal_stress[0],
+            driver.stored_energy,
+        ),
+    ] {
+        let text = energy_deck(matrix, &ply_y(0.0), cord, stretch, 0.02);
+        let (_d, odb) = run(&format!("hyper_{name}"), &text);
+        let force = last(&odb, "RF1@XMAX");
+        let exact = host.nominal_stress[0] + 10.0 * 0.01 * nominal;
+        eprintln!("{name}: RF1 {force:.10e} vs {exact:.10e}");
+        assert!(
+            (force - exact).abs() < 1e-8 * exact,
+            "{name}: {force} vs {exact}"
+        );
+        let step = &odb.step_names().unwrap()[0];
+        let frames = odb.frames(step).unwrap().len();
+        let rbfor = odb
+            .element_field(step, ElementVariable::RBFOR, frames - 1)
+            .unwrap();
+        for f in &rbfor.values {
+            assert!((f - 0.01 * nominal).abs() < 1e-9 * f.abs(), "{name}: {f}");
+        }
+        let energies = odb.energies().unwrap();
+        let end = energies.energies.last().unwrap();
+        let stored = host.stored_energy + 0.1 * energy;
+        eprintln!(
+            "{name}: ALLSE {:.10e} vs {stored:.10e}, ALLWK {:.10e}",
+            end.allse, end.allwk
+        );
+        assert!(
+            (end.allse - stored).abs() < 1e-8 * stored,
+            "{name}: {end:?}"
+        );
+        assert!(
+            (end.allwk - end.allse).abs() < 1e-3 * stored,
+            "{name}: {end:?}"
+        );
+    }
+    // The compressible cord really is compressible: its lateral stretch is not λ^{-1/2}.
+    assert!((driver.stretches[1] - stretch.powf(-0.5)).abs() > 1e-4);
+}
+
+/// Requirement: under NLGEOM=NO a hyperelastic cord is evaluated at the stretch whose Green
+/// strain is the small strain ε (as the solid elements evaluate their laws): σ = P(λ)/λ with
+/// λ = √(1 + 2ε); RF1 = E_m ε + φ σ, RBFOR = A σ.
+#[test]
+fn hyperelastic_cords_under_small_strain() {
+    let (em, eps) = (10.0, 1e-3);
+    let matrix = format!("*ELASTIC\n{em}, 0.\n");
+    let (_d, odb) = run(
+        "hyper_small",
+        &cord_deck(&matrix, &ply_y(0.0), NEO_CORD, 1.0 + eps, false),
+    );
+    let stretch = (1.0 + 2.0 * eps).sqrt();
+    let sigma = neo_cord_nominal(stretch) / stretch;
+    let force = last(&odb, "RF1@XMAX");
+    let exact = em * eps + 0.1 * sigma;
+    assert!((force - exact).abs() < 1e-9 * exact, "{force} vs {exact}");
+    // Close to the linear rule of mixtures with E₀ = 150.
+    assert!(
+        (force / ((em + 0.1 * 150.0) * eps) - 1.0).abs() < 5e-3,
+        "{force}"
+    );
+    let step = &odb.step_names().unwrap()[0];
+    let frames = odb.frames(step).unwrap().len();
+    let rbfor = odb
+        .element_field(step, ElementVariable::RBFOR, frames - 1)
+        .unwrap();
+    for f in &rbfor.values {
+        assert!((f - 0.01 * sigma).abs() < 1e-12, "{f}");
+    }
+}
+
+/// Requirement: Newton stays quadratic with hyperelastic cords (the consistent tangent
+/// includes dλ_t/dλ of the compressible cord's lateral equilibrium): compressible Yeoh cords
+/// across the load (along Z, compressed by the Poisson contraction, so that they act on free
+/// dofs), the cube pulled to λ = 1.8; in the asymptotic range (residual < 0.1, forces of
+/// order 1-10) every correction satisfies r_{k+1} ≤ C r_k² with C < 5 (measured C ≤ 1.91,
+/// 1.75 with linear cords; a tangent missing a term converges linearly, C ≫ 5). Residuals
+/// printed from JOB.msg.
+#[test]
+fn newton_stays_quadratic_with_hyperelastic_cords() {
+    let matrix = "*HYPERELASTIC, NEO HOOKE\n0.5, 0.02\n";
+    let cord = "*HYPERELASTIC, YEOH\n20., 0.5, 0.05, 0.004\n";
+    let text = cord_deck(matrix, &ply_y(90.0), cord, 1.8, true);
+    let (dir, result) = run_text("hyper_newton", &text);
+    result.unwrap_or_else(|f| panic!("{:#?}", f.diagnostics));
+    let msg = std::fs::read_to_string(dir.path().join("hyper_newton.msg")).unwrap();
+    let mut checked = 0;
+    for block in msg.split(" STEP ").skip(1) {
+        let residuals = common::residuals(block);
+        println!("{residuals:?}");
+        for w in residuals.windows(2) {
+            if w[0] < 0.1 && w[0] > 0.0 && w[1] > 1e-12 {
+                let c = w[1] / (w[0] * w[0]);
+                assert!(c < 5.0, "not quadratic: C = {c} in {residuals:?}");
+                checked += 1;
+            }
+        }
+    }
+    assert!(checked >= 6, "too few corrections to judge: {msg}");
+}
+
+/// Requirement: the hyperelastic cube in `*DYNAMIC, EXPLICIT`, pulled slowly to λ = 1.5
+/// (smooth step over half of period 1), ends with the static reaction and cord force within
+/// 2 %, keeps its energy balance (ETOTAL drift < 1 % of max ALLIE), and the cords shorten
+/// the stable increment (more increments than without them).
+#[test]
+fn hyperelastic_cords_in_explicit_match_static() {
+    let matrix = "*HYPERELASTIC, NEO HOOKE\n0.5, 0.02\n*DENSITY\n1e-3\n";
+    let stretch = 1.5;
+    let host = homogeneous::solve(&*neo_hooke(), LoadMode::Uniaxial, stretch).unwrap();
+    let statics = host.nominal_stress[0] + 0.1 * neo_cord_nominal(stretch);
+    let text = explicit_deck(&cord_deck(matrix, &ply_y(0.0), NEO_CORD, stretch, true));
+    let (_d, result) = run_text("hyper_explicit", &text);
+    let summary = result.unwrap_or_else(|f| panic!("{:#?}", f.diagnostics));
+    let odb = Odb::open(&summary.odb).unwrap();
+    let force = last(&odb, "RF1@XMAX");
+    let step = &odb.step_names().unwrap()[0];
+    let frames = odb.frames(step).unwrap().len();
+    let rbfor = odb
+        .element_field(step, ElementVariable::RBFOR, frames - 1)
+        .unwrap();
+    let energies = odb.energies().unwrap();
+    let max_ie = energies
+        .energies
+        .iter()
+        .map(|e| e.allie)
+        .fold(0.0, f64::max);
+    let e0 = energies.energies[0].etotal;
+    let drift = energies
+        .energies
+        .iter()
+        .map(|e| (e.etotal - e0).abs())
+        .fold(0.0, f64::max);
+    eprintln!(
+        "hyperelastic explicit ({} increments): RF1 {force:.6e} (static {statics:.6e}, {:+.3} %), RBFOR {:.6e} (static {:.6e}), ETOTAL drift {drift:.3e} of max ALLIE {max_ie:.4e}",
+        summary.steps[0].increments,
+        100.0 * (force / statics - 1.0),
+        rbfor.values[0],
+        0.01 * neo_cord_nominal(stretch)
+    );
+    assert!(
+        (force - statics).abs() < 0.02 * statics,
+        "{force} vs {statics}"
+    );
+    for f in &rbfor.values {
+        let exact = 0.01 * neo_cord_nominal(stretch);
+        assert!((f - exact).abs() < 0.02 * exact, "{f} vs {exact}");
+    }
+    assert!(
+        drift < 0.01 * max_ie,
+        "ETOTAL drift {drift} vs ALLIE {max_ie}"
+    );
+    let bare = explicit_deck(&cord_deck(matrix, "", NEO_CORD, stretch, true));
+    let (_d, plain) = run_text("hyper_explicit_bare", &bare);
+    let plain = plain.unwrap_or_else(|f| panic!("{:#?}", f.diagnostics));
+    assert!(
+        summary.steps[0].increments > plain.steps[0].increments,
+        "{} vs {}",
+        summary.steps[0].increments,
+        plain.steps[0].increments
+    );
+}
+
+/// Requirement: an embedded SFM3D4 `*REBAR LAYER` with a hyperelastic cord material carries
+/// the same cords as the continuum rebar: RF1 and RBFOR of the rule of mixtures at λ = 1.5.
+#[test]
+fn embedded_layer_with_hyperelastic_cords() {
+    let matrix = "*HYPERELASTIC, NEO HOOKE\n0.5, 0.02\n";
+    let stretch = 1.5;
+    let layer = embedded_surface("BELT, 0.01, 0.1, 0., CORD, 0.\n");
+    let (_d, odb) = run(
+        "hyper_layer",
+        &cord_deck(matrix, &layer, NEO_CORD, stretch, true),
+    );
+    let host = homogeneous::solve(&*neo_hooke(), LoadMode::Uniaxial, stretch).unwrap();
+    let exact = host.nominal_stress[0] + 0.1 * neo_cord_nominal(stretch);
+    let force = last(&odb, "RF1@XMAX");
+    assert!((force - exact).abs() < 1e-8 * exact, "{force} vs {exact}");
+    let step = &odb.step_names().unwrap()[0];
+    let frames = odb.frames(step).unwrap().len();
+    let rbfor = odb
+        .element_field(step, ElementVariable::RBFOR, frames - 1)
+        .unwrap();
+    let ip = rbfor.integration_points;
+    for f in &rbfor.values[ip..ip + 4] {
+        let cord = 0.01 * neo_cord_nominal(stretch);
+        assert!((f - cord).abs() < 1e-9 * cord, "{f} vs {cord}");
+    }
+}
+
+/// Requirement: the verification deck `decks/verification/hyperelastic_cords.inp` (2 × 2 × 2
+/// C3D8, neo-Hooke matrix and incompressible neo-Hooke cords, λ = 2) gives the reaction its
+/// header states, P_matrix(2) + 0.2 P_cord(2), to 1e-8, RBFOR = A P_cord = 4.375 N at every
+/// rebar point, and ALLSE = W_matrix + 0.2 W_cord with ALLWK within 1 %.
+#[test]
+fn hyperelastic_cords_verification_deck() {
+    let path =
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("decks/verification/hyperelastic_cords.inp");
+    let text = std::fs::read_to_string(path).unwrap();
+    let (_d, odb) = run("hyperelastic_cords", &text);
+    let host = homogeneous::solve(&*neo_hooke(), LoadMode::Uniaxial, 2.0).unwrap();
+    let exact = host.nominal_stress[0] + 0.2 * neo_cord_nominal(2.0);
+    let force = last(&odb, "RF1@XMAX");
+    eprintln!("verification deck: RF1 {force:.9} vs {exact:.9}");
+    assert!((force - exact).abs() < 1e-8 * exact, "{force} vs {exact}");
+    assert!(
+        (exact - 19.233956).abs() < 1e-6,
+        "the header's number: {exact}"
+    );
+    let step = &odb.step_names().unwrap()[0];
+    let frames = odb.frames(step).unwrap().len();
+    let rbfor = odb
+        .element_field(step, ElementVariable::RBFOR, frames - 1)
+        .unwrap();
+    assert_eq!(rbfor.values.len(), 8 * 4);
+    for f in &rbfor.values {
+        assert!((f - 4.375).abs() < 1e-9 * 4.375, "{f}");
+    }
+    let e = *odb.energies().unwrap().energies.last().unwrap();
+    let stored = host.stored_energy + 0.2 * neo_cord_energy(2.0);
+    assert!(
+        (e.allse - stored).abs() < 1e-8 * stored,
+        "{e:?} vs {stored}"
+    );
+    assert!((e.allwk - e.allse).abs() < 1e-2 * stored, "{e:?}");
 }
