@@ -24,19 +24,21 @@
 //! stretch b_e^tr = F C_p,n⁻¹ Fᵀ with logarithmic elastic strains ε,
 //! ε = ε^tr − Δγ ν(ε), q(ε) = σ_y + H (α_n + Δγ), solved for (ε, Δγ) by a local Newton
 //! (a Hencky potential would make it a one-step radial return; the hyperelastic laws of
-//! tread are not Hencky). The algorithmic tangent is the derivative of this update,
-//! computed by perturbing C (Miehe 1996, as for network B). Plastic flow is isochoric and
+//! tread are not Hencky). The algorithmic tangent is the exact derivative of this update in
+//! closed form: the spectral derivative of S = F⁻¹ τ F⁻ᵀ with the return's dτ/dε^tr
+//! (`spectral_tangent`, derivation in the theory page; the tests check it against central
+//! differences of the update, Miehe 1996). Plastic flow is isochoric and
 //! carries no volumetric stress: the volumetric response is network A's U(J).
 //!
 //! The plastic work Δγ q per unit reference volume is reported as dissipation in the
 //! creep-dissipation outputs (ALLCD, CENER: tread has no separate ALLPD plumbing yet); the
 //! state keeps it apart as PENER.
 
-use nalgebra::{Matrix3, Matrix4, Vector3, Vector4};
+use nalgebra::{Matrix3, Matrix4, Matrix6, Vector3, Vector4};
 
 use super::exponential_map::{deviatoric_columns, principal_response, Frame, PrincipalResponse};
 use super::hyperelastic::{Hyperelastic, VolumetricResponse};
-use super::kinematics::{read_symmetric, tangent_by_perturbation, write_symmetric};
+use super::kinematics::{read_symmetric, write_symmetric, VOIGT};
 use super::{
     Energies, Material, MaterialInput, MaterialResponse, Outcome, StateLayout, TangentRequest,
 };
@@ -81,16 +83,14 @@ const AFTER_CREEP: StateLayout = StateLayout {
 const PEEQ: usize = 6;
 const PENER: usize = 7;
 
-/// Local Newton: iterations and tolerance (a strain). The tangent by perturbation needs the
-/// update converged to round-off.
+/// Local Newton: iterations and tolerance (a strain), converged to round-off (the tests
+/// check the analytic tangent against central differences of the update).
 const LOCAL_ITERATIONS: usize = 50;
 const LOCAL_TOLERANCE: f64 = 1e-14;
 /// The radial start: iterations and tolerance (relative to σ_y); the local Newton converges
 /// the rest.
 const RADIAL_ITERATIONS: usize = 60;
 const RADIAL_TOLERANCE: f64 = 1e-6;
-/// Perturbation of the Green strain for the algorithmic tangent (central differences).
-const PERTURBATION: f64 = 1e-6;
 
 /// The network at the end of an increment.
 struct Update {
@@ -99,6 +99,8 @@ struct Update {
     plastic_increment: f64,
     energy: f64,
     dissipated: f64,
+    /// The algorithmic tangent dS/dE, when asked.
+    tangent: Option<Matrix6<f64>>,
 }
 
 impl PlasticNetwork {
@@ -157,13 +159,19 @@ impl PlasticNetwork {
 
     /// The return map in the principal frame: (ε, Δγ) with ε = ε^tr − Δγ ν(ε) and
     /// q(ε) = σ_y + H (α_n + Δγ); Δγ = 0 when the trial state is inside the yield surface.
-    fn return_map(&self, frame: &Frame, alpha: f64) -> Result<(Vector3<f64>, f64), String> {
+    /// A plastic return also gives the local Jacobian ∂R/∂(ε, Δγ) at the converged point
+    /// (for the algorithmic tangent, [`Self::trial_derivative`]).
+    fn return_map(&self, frame: &Frame, alpha: f64) -> Result<Return, String> {
         let k = &self.constants;
         let yield_at = |dg: f64| k.yield_stress + k.hardening * (alpha + dg);
         let trial = self.principal(&frame.trial);
         let (q_trial, nu_trial) = mises(&trial.kirchhoff);
         if q_trial <= yield_at(0.0) {
-            return Ok((frame.trial, 0.0));
+            return Ok(Return {
+                strains: frame.trial,
+                plastic_increment: 0.0,
+                jacobian: None,
+            });
         }
         let scale = self.stress_scale();
         let dg0 = self.radial_start(frame, &nu_trial, &yield_at);
@@ -235,7 +243,30 @@ impl PlasticNetwork {
         if x[3] < 0.0 {
             return Err("the plastic return found a negative plastic multiplier".into());
         }
-        Ok((Vector3::new(x[0], x[1], x[2]), x[3]))
+        Ok(Return {
+            strains: Vector3::new(x[0], x[1], x[2]),
+            plastic_increment: x[3],
+            jacobian: Some(jacobian),
+        })
+    }
+
+    /// dτ/dε^tr: the derivative of the principal Kirchhoff stresses after the return with
+    /// respect to the trial logarithmic strains. Elastic: K = dτ/dε at ε = ε^tr. Plastic:
+    /// the return R(x; ε^tr) = 0, x = (ε, Δγ), R_ε = ε − ε^tr + Δγ ν(ε), R_f = f(ε, Δγ)/s,
+    /// has ∂R/∂ε^tr = −[I; 0], so dx/dε^tr = J⁻¹ [I; 0] (J the local Jacobian at the
+    /// converged point) and dτ/dε^tr = K · (dε/dε^tr), the upper 3 × 3 block of J⁻¹
+    /// (Simo and Hughes 1998, §9.3.2, the algorithmic moduli of the principal return).
+    fn trial_derivative(
+        stiffness: &Matrix3<f64>,
+        jacobian: Option<&Matrix4<f64>>,
+    ) -> Result<Matrix3<f64>, String> {
+        let Some(j) = jacobian else {
+            return Ok(*stiffness);
+        };
+        let inverse = j
+            .try_inverse()
+            .ok_or("the local Jacobian of the plastic return is singular")?;
+        Ok(stiffness * inverse.fixed_view::<3, 3>(0, 0))
     }
 
     /// The start of the local Newton: Δγ of the return along the fixed trial direction
@@ -280,20 +311,31 @@ impl PlasticNetwork {
         dg
     }
 
+    /// The converged update at `f` from the increment's start (`c_plastic`, `alpha`), with
+    /// its algorithmic tangent dS/dE when `tangent` is asked.
     fn network(
         &self,
         f: &Matrix3<f64>,
         c_plastic: &Matrix3<f64>,
         alpha: f64,
+        tangent: bool,
     ) -> Result<Update, String> {
         let Some(frame) = Frame::of(f, c_plastic) else {
             return Err(
                 "the trial elastic stretch of the plastic network is not positive definite".into(),
             );
         };
-        let (eps, dg) = self.return_map(&frame, alpha)?;
+        let end = self.return_map(&frame, alpha)?;
+        let eps = end.strains;
+        let dg = end.plastic_increment;
         let response = self.principal(&eps);
         let (stress, c_flowed) = frame.end_state(f, &eps, &response.kirchhoff);
+        let tangent = if tangent {
+            let d_tau = Self::trial_derivative(&response.stiffness, end.jacobian.as_ref())?;
+            Some(spectral_tangent(f, &frame, &response.kirchhoff, &d_tau)?)
+        } else {
+            None
+        };
         Ok(Update {
             stress,
             // Elastic: C_p unchanged (exactly, not through the round trip of the frame).
@@ -301,8 +343,98 @@ impl PlasticNetwork {
             plastic_increment: dg,
             energy: response.energy,
             dissipated: response.kirchhoff.dot(&(frame.trial - eps)),
+            tangent,
         })
     }
+}
+
+/// The converged return: principal logarithmic elastic strains, Δγ, and (plastic only)
+/// the local Jacobian there.
+struct Return {
+    strains: Vector3<f64>,
+    plastic_increment: f64,
+    jacobian: Option<Matrix4<f64>>,
+}
+
+/// Relative gap of two trial eigenvalues below which their off-diagonal modulus takes the
+/// coalescent limit: the divided difference (s_a − s_b)/(c_a − c_b) loses about
+/// ε_machine / gap of its digits, the limit is off by O(gap); 10⁻⁸ keeps both near 10⁻⁸.
+const COALESCENT_GAP: f64 = 1e-8;
+
+/// dS/dE (Voigt, engineering shear, as [`crate::material::kinematics::tangent_by_perturbation`])
+/// of the network's PK2 stress S = F⁻¹ τ F⁻ᵀ, τ = Σ τ_i n_i ⊗ n_i, at fixed C_p,n, given
+/// the principal stresses τ_i after the return and their derivatives `d_tau` = dτ_i/dε^tr_j.
+///
+/// With G = C_p,n⁻¹ and F̃ = F G^½, b_e^tr = F̃ F̃ᵀ, and S = G^½ S̃ G^½ where
+/// S̃ = Σ s_i N_i ⊗ N_i, s_i = τ_i / c_i, is an isotropic function of C̃ = F̃ᵀ F̃ = G^½ C G^½
+/// (eigenvalues c_i = λ_i² = exp 2ε^tr_i, eigenvectors N_i = F̃ᵀ n_i / λ_i). With
+/// Q_i = G^½ N_i = λ_i F⁻¹ n_i (since G Fᵀ n_i = λ_i² F⁻¹ n_i), a symmetric dC has
+/// A = Qᵀ dC Q = Nᵀ dC̃ N and
+///
+/// ```text
+/// dS = Q D Qᵀ,  D_aa = Σ_j (∂s_a/∂c_j) A_jj,  D_ab = θ_ab A_ab (a ≠ b)
+/// ∂s_a/∂c_j = (dτ_a/dε^tr_j) / (2 c_j c_a) − δ_aj τ_a / c_a²
+/// θ_ab = (s_a − s_b) / (c_a − c_b),  at c_a = c_b: ½ (∂s_a/∂c_a − ∂s_a/∂c_b + ∂s_b/∂c_b − ∂s_b/∂c_a)
+/// ```
+///
+/// (the derivative of an isotropic tensor function in spectral form: Ogden, "Non-linear
+/// elastic deformations", 1984, §4.3, and Miehe, CMAME 134, 1996, §2; the coalescent limit
+/// follows from s_b(c) = s_a(c with c_a and c_b swapped)).
+fn spectral_tangent(
+    f: &Matrix3<f64>,
+    frame: &Frame,
+    tau: &Vector3<f64>,
+    d_tau: &Matrix3<f64>,
+) -> Result<Matrix6<f64>, String> {
+    let f_inv = f
+        .try_inverse()
+        .ok_or("the deformation gradient is singular")?;
+    let c = frame.trial.map(|e| (2.0 * e).exp());
+    let s = Vector3::from_fn(|a, _| tau[a] / c[a]);
+    let ds = Matrix3::from_fn(|a, j| {
+        let diagonal = if a == j { tau[a] / (c[a] * c[a]) } else { 0.0 };
+        d_tau[(a, j)] / (2.0 * c[j] * c[a]) - diagonal
+    });
+    let theta = Matrix3::from_fn(|a, b| {
+        if a == b {
+            return 0.0;
+        }
+        let gap = c[a] - c[b];
+        if gap.abs() > COALESCENT_GAP * c[a].max(c[b]) {
+            (s[a] - s[b]) / gap
+        } else {
+            0.5 * (ds[(a, a)] - ds[(a, b)] + ds[(b, b)] - ds[(b, a)])
+        }
+    });
+    let mut q = f_inv * frame.axes;
+    for i in 0..3 {
+        let stretch = frame.trial[i].exp();
+        q.column_mut(i).scale_mut(stretch);
+    }
+    let mut tangent = Matrix6::zeros();
+    for (column, &(k, l)) in VOIGT.iter().enumerate() {
+        // The direction of the FD convention: E_kk by 1 (C_kk by 2), γ_kl by 1.
+        let mut dc = Matrix3::zeros();
+        if k == l {
+            dc[(k, k)] = 2.0;
+        } else {
+            dc[(k, l)] = 1.0;
+            dc[(l, k)] = 1.0;
+        }
+        let a = q.transpose() * dc * q;
+        let d = Matrix3::from_fn(|i, j| {
+            if i == j {
+                (0..3).map(|m| ds[(i, m)] * a[(m, m)]).sum()
+            } else {
+                theta[(i, j)] * a[(i, j)]
+            }
+        });
+        let ds_total = q * d * q.transpose();
+        for (row, &(i, j)) in VOIGT.iter().enumerate() {
+            tangent[(row, column)] = ds_total[(i, j)];
+        }
+    }
+    Ok(tangent)
 }
 
 /// Mises stress q = √(3/2 s:s) of principal Kirchhoff stresses and the flow direction
@@ -358,23 +490,13 @@ impl Material for PlasticNetwork {
         let c_plastic = read_symmetric(&own0[..6]);
         let alpha = own0[PEEQ];
         let f = input.f1;
-        let update = match self.network(f, &c_plastic, alpha) {
+        let consistent = request == TangentRequest::Consistent;
+        let update = match self.network(f, &c_plastic, alpha, consistent) {
             Ok(u) => u,
             Err(reason) => return Outcome::Failed { reason },
         };
-        if request == TangentRequest::Consistent {
-            let c = f.transpose() * f;
-            let tangent = tangent_by_perturbation(&c, PERTURBATION, |u| {
-                Ok(self.network(u, &c_plastic, alpha)?.stress)
-            });
-            match tangent {
-                Ok(t) => {
-                    if let Some(total) = out.tangent_iso.as_mut() {
-                        *total += t;
-                    }
-                }
-                Err(reason) => return Outcome::Failed { reason },
-            }
+        if let (Some(t), Some(total)) = (update.tangent, out.tangent_iso.as_mut()) {
+            *total += t;
         }
         out.stress_iso += update.stress;
         write_symmetric(&update.c_plastic, &mut own1[..6]);

@@ -330,6 +330,151 @@ fn consistent_tangent_matches_finite_differences() {
     assert!(relative < 1e-5, "relative tangent error {relative:e}");
 }
 
+/// The network's analytic tangent at `f` from (`c_plastic`, `alpha`) against the central
+/// differences of its converged update in C (Miehe 1996, the perturbation the law used
+/// before the analytic tangent, kept here as the check): the largest difference relative to
+/// the largest modulus, and Δγ (elastic when 0).
+fn analytic_against_perturbed(
+    law: &PlasticNetwork,
+    f: &Matrix3<f64>,
+    c_plastic: &Matrix3<f64>,
+    alpha: f64,
+) -> (f64, f64) {
+    let update = law.network(f, c_plastic, alpha, true).unwrap();
+    let analytic = update.tangent.unwrap();
+    let c = f.transpose() * f;
+    let perturbed = crate::material::kinematics::tangent_by_perturbation(&c, 1e-5, |u| {
+        Ok(law.network(u, c_plastic, alpha, false)?.stress)
+    })
+    .unwrap();
+    (
+        (analytic - perturbed).amax() / perturbed.amax(),
+        update.plastic_increment,
+    )
+}
+
+/// One point of the tangent check: the law, F, the start state and whether it flows.
+struct Point<'a> {
+    name: &'a str,
+    law: &'a PlasticNetwork,
+    f: Matrix3<f64>,
+    c_plastic: Matrix3<f64>,
+    alpha: f64,
+    plastic: bool,
+}
+
+/// Requirement (issue 6, item 3): the analytic algorithmic tangent of the network equals
+/// the central differences of its update to 1e-6 relative: elastic points (a general F
+/// halfway back from a flowed state, inside the yield surface; a uniaxial one with two equal trial
+/// eigenvalues), plastic points (a general F with turning axes and hardening; one large
+/// uniaxial increment to +50 % and −50 % log strain with the stiff, weak network of the
+/// HNBR fit, two equal eigenvalues, the coalescent limit; a large general increment), and
+/// the tangent is objective (F and R F give the same dS/dE).
+#[test]
+fn analytic_tangent_equals_the_perturbed_update() {
+    let flowed = {
+        let law = law(HARDENING);
+        let mut state = vec![0.0; law.state_layout().size()];
+        law.init_state(&mut state);
+        let f0 = Matrix3::new(1.3, 0.2, 0.0, 0.0, 0.85, 0.1, 0.05, 0.0, 0.92);
+        let (_, s) = step(
+            &law,
+            &Matrix3::identity(),
+            &f0,
+            0.1,
+            &state,
+            TangentRequest::StressOnly,
+        );
+        assert!(s[PEEQ] > 0.0);
+        (read_symmetric(&s[..6]), s[PEEQ], f0)
+    };
+    let (cp, alpha, f0) = flowed;
+    let hardening = law(HARDENING);
+    let weak = law(PlasticConstants {
+        stiffness_ratio: 10.0,
+        yield_stress: 0.024,
+        hardening: 0.0,
+    });
+    let identity = Matrix3::identity();
+    // A rotation about a tilted axis, for objectivity.
+    let rotation = nalgebra::Rotation3::from_axis_angle(
+        &nalgebra::Unit::new_normalize(Vector3::new(0.3, -0.5, 0.8)),
+        0.7,
+    )
+    .into_inner();
+    let cases = [
+        Point {
+            name: "elastic, general F",
+            law: &hardening,
+            f: (f0 + identity) * 0.5,
+            c_plastic: cp,
+            alpha,
+            plastic: false,
+        },
+        Point {
+            name: "elastic, uniaxial",
+            law: &hardening,
+            f: isochoric_uniaxial(1.05),
+            c_plastic: identity,
+            alpha: 0.0,
+            plastic: false,
+        },
+        Point {
+            name: "plastic, general F",
+            law: &hardening,
+            f: Matrix3::new(1.42, 0.25, 0.03, -0.02, 0.8, 0.15, 0.06, 0.01, 0.9),
+            c_plastic: cp,
+            alpha,
+            plastic: true,
+        },
+        Point {
+            name: "plastic, large uniaxial +50 %",
+            law: &weak,
+            f: isochoric_uniaxial(0.5f64.exp()),
+            c_plastic: identity,
+            alpha: 0.0,
+            plastic: true,
+        },
+        Point {
+            name: "plastic, large uniaxial −50 %",
+            law: &weak,
+            f: isochoric_uniaxial((-0.5f64).exp()),
+            c_plastic: identity,
+            alpha: 0.0,
+            plastic: true,
+        },
+        Point {
+            name: "plastic, large general",
+            law: &weak,
+            f: Matrix3::new(1.6, 0.4, 0.1, -0.1, 0.7, 0.3, 0.2, 0.05, 1.1),
+            c_plastic: identity,
+            alpha: 0.0,
+            plastic: true,
+        },
+        Point {
+            name: "plastic, large general, rotated",
+            law: &weak,
+            f: rotation * Matrix3::new(1.6, 0.4, 0.1, -0.1, 0.7, 0.3, 0.2, 0.05, 1.1),
+            c_plastic: identity,
+            alpha: 0.0,
+            plastic: true,
+        },
+    ];
+    for Point {
+        name,
+        law,
+        f,
+        c_plastic,
+        alpha,
+        plastic,
+    } in cases
+    {
+        let (error, dg) = analytic_against_perturbed(law, &f, &c_plastic, alpha);
+        assert_eq!(dg > 0.0, plastic, "{name}: Δγ = {dg}");
+        assert!(error < 1e-6, "{name}: relative difference {error:e}");
+    }
+}
+
 /// Requirement: on a `*HYSTERESIS` base the material is networks A and B as before plus the
 /// plastic network: the stress is Bergström–Boyce's plus the network's alone (to 1e-12),
 /// the creep state evolves as without the network, and the network's force-only (explicit)
