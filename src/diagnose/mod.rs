@@ -147,6 +147,8 @@ pub struct Diagnosis {
     pub recordings: Vec<(String, Option<String>)>,
     /// The calibration cases of the split, in order: name and whether held out.
     pub cases: Vec<(String, bool)>,
+    /// What the single winner's residual still showed, when a single won first.
+    pub remaining: Option<Remaining>,
 }
 
 /// One calibration case: which original recording it comes from and whether it is held out.
@@ -804,6 +806,77 @@ pub fn diagnose(job: &Job, progress: &(dyn Fn(&str) + Sync)) -> Result<Diagnosis
             }
         }
     }
+    // Pairs after a single winner whose own residual is still systematic (the `none` rule
+    // applied to it, and located: `score::systematic_left`): the winner with each other
+    // evaluated candidate that lowered the held-out error, started from both single fits
+    // (`evaluate_pair_from_fits`). A pair wins only by the combination rule of
+    // `score::decide`: clear evidence over the winner as over the model as given.
+    let mut remaining = None;
+    if let Decision::Physics { winner, .. } = decision {
+        let w = &hypotheses[winner];
+        if let (true, Some(ws)) = (parts[winner].is_empty(), w.score.as_ref()) {
+            let (w_signals, w_regions, w_noise, _) = locate_residual(&w.curves);
+            let located = locate::concentrated(&w_regions, 8);
+            let systematic = score::systematic_left(
+                ws.heldout_nrmse,
+                w_noise.sigma,
+                w_noise.white,
+                located.len(),
+            );
+            let seconds: Vec<usize> = if systematic {
+                (0..hypotheses.len())
+                    .filter(|&i| i != winner && parts[i].is_empty())
+                    .filter(|&i| {
+                        hypotheses[i]
+                            .score
+                            .as_ref()
+                            .is_some_and(|s| s.heldout_nrmse < base_score.heldout_nrmse)
+                    })
+                    .collect()
+            } else {
+                Vec::new()
+            };
+            remaining = Some(Remaining {
+                physics: w.physics.clone(),
+                heldout_nrmse: ws.heldout_nrmse,
+                noise: w_noise,
+                regions: located,
+                systematic,
+                signature: signature::of(&w_signals, w_noise.sigma),
+                pairs: seconds
+                    .iter()
+                    .map(|&b| format!("{}+{}", w.physics, hypotheses[b].physics))
+                    .collect(),
+            });
+            if !seconds.is_empty() {
+                progress("pairs with the winner: its residual is still systematic");
+                let pairs: Vec<Hypothesis> = seconds
+                    .par_iter()
+                    .map(|&b| {
+                        progress(&format!(
+                            "candidate {}+{}",
+                            hypotheses[winner].physics, hypotheses[b].physics
+                        ));
+                        evaluate_pair_from_fits(
+                            &hypotheses[winner],
+                            &hypotheses[b],
+                            &deck,
+                            job,
+                            &material_name,
+                            &work,
+                            &specs,
+                            &run,
+                        )
+                    })
+                    .collect();
+                hypotheses.extend(pairs);
+                parts.extend(seconds.iter().map(|&b| vec![winner, b]));
+                let scores: Vec<Option<Score>> =
+                    hypotheses.iter().map(|h| h.score.clone()).collect();
+                decision = score::decide(&base_score, &scores, &parts, noise.sigma, noise.white);
+            }
+        }
+    }
     // 4. Show.
     progress("writing the report");
     let winner = match &decision {
@@ -834,6 +907,8 @@ pub fn diagnose(job: &Job, progress: &(dyn Fn(&str) + Sync)) -> Result<Diagnosis
         &decision,
         &base_score,
         &hypotheses,
+        &parts,
+        remaining.as_ref(),
         &noise,
         &mismatch,
         &regions,
@@ -871,6 +946,7 @@ pub fn diagnose(job: &Job, progress: &(dyn Fn(&str) + Sync)) -> Result<Diagnosis
             .zip(&columns)
             .map(|(r, c)| (r.name.clone(), c.1.clone()))
             .collect(),
+        remaining,
     };
     d.plots = report::plots(&d, &originals);
     d.seconds = clock.elapsed().as_secs_f64();
@@ -930,20 +1006,7 @@ fn evaluate(
     h.augmentation = augs.clone();
     let augmented = |values: &[(String, f64)]| augmented_text(deck, &augs, material, values);
     let write = |folder: &str, text: &str| write_work_deck(work, deck_path, folder, text);
-    let mut new_specs = Vec::new();
-    let mut labels = Vec::new();
-    for a in &augs {
-        for c in &a.constants {
-            let Ok(mut s) = ParameterSpec::new(&c.address) else {
-                continue;
-            };
-            s.lower = c.lower;
-            s.upper = c.upper;
-            s.log = c.log;
-            labels.push((c.address.clone(), c.label.to_string()));
-            new_specs.push(s);
-        }
-    }
+    let (new_specs, labels) = constant_specs(&augs);
     let mut all = specs.to_vec();
     all.extend(new_specs.iter().cloned());
     // (a) from the deck's values.
@@ -1010,6 +1073,169 @@ fn evaluate(
     }
     h.seconds = t.elapsed().as_secs_f64();
     h
+}
+
+/// The fit specifications of the new constants of `augs` (bounds and log scale as the
+/// candidates set them) and their report labels by address.
+fn constant_specs(augs: &[Augmentation]) -> (Vec<ParameterSpec>, Vec<(String, String)>) {
+    let mut new_specs = Vec::new();
+    let mut labels = Vec::new();
+    for a in augs {
+        for c in &a.constants {
+            let Ok(mut s) = ParameterSpec::new(&c.address) else {
+                continue;
+            };
+            s.lower = c.lower;
+            s.upper = c.upper;
+            s.log = c.log;
+            labels.push((c.address.clone(), c.label.to_string()));
+            new_specs.push(s);
+        }
+    }
+    (new_specs, labels)
+}
+
+/// What a single winner's own residual still shows: the trigger of the pairs after a
+/// winner ([`score::systematic_left`]), reported as `remaining` in report.json.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct Remaining {
+    /// The single winner.
+    pub physics: String,
+    pub heldout_nrmse: f64,
+    /// Noise level and whiteness of the winner's residual.
+    pub noise: Noise,
+    /// Where the winner's residual concentrates.
+    pub regions: Vec<Region>,
+    /// The rule's answer: pairs with the winner were tried.
+    pub systematic: bool,
+    /// The pairs tried (none when `systematic` is false).
+    pub pairs: Vec<String>,
+    /// The signature detectors on the winner's residual (hold ends split by the direction
+    /// of approach, a spectral line), whether or not they fire.
+    pub signature: signature::Signature,
+}
+
+/// The winner `first` paired with the candidate `second` (both singles already fitted):
+/// both augmentations, started from the winner's fitted values (base parameters and its
+/// own constants) with the second candidate's constants at the values of its own single
+/// fit, and every value fitted together from there.
+///
+/// The second candidate's single-fit values, not its library start: the winner's refit
+/// of the base parameters may already carry part of what the second physics makes (HNBR:
+/// network B's unrelaxed overstress carries the hold-end split that friction can carry
+/// too), and a second fit of only the new constants from such a start stays where the
+/// winner is (measured in session 13, the case's README: from σ_y = 0.003 the pair stayed
+/// at the single's 4.64 %); the single fit's values are where the second physics carries
+/// what it can explain alone ("friction first").
+#[allow(clippy::too_many_arguments)]
+fn evaluate_pair_from_fits(
+    first: &Hypothesis,
+    second: &Hypothesis,
+    deck: &Deck,
+    job: &Job,
+    material: &str,
+    work: &Path,
+    specs: &[ParameterSpec],
+    run: &Calibrator<'_>,
+) -> Hypothesis {
+    let t = std::time::Instant::now();
+    let name = format!("{}+{}", first.physics, second.physics);
+    let mut augs = first.augmentation.clone();
+    augs.extend(second.augmentation.iter().cloned());
+    let mut h = Hypothesis {
+        physics: name.clone(),
+        signature: format!("{}; {}", first.signature, second.signature),
+        status: Status::Evaluated,
+        summary: augs
+            .iter()
+            .map(|a| a.summary.as_str())
+            .collect::<Vec<_>>()
+            .join("; "),
+        params: Vec::new(),
+        score: None,
+        deck: None,
+        curves: Vec::new(),
+        seconds: 0.0,
+        at_bound: Vec::new(),
+        augmentation: augs.clone(),
+    };
+    let (new_specs, labels) = constant_specs(&augs);
+    // Each constant's start: its value in the single fit of the candidate that brings it.
+    let mut starts = Vec::new();
+    for (owner, a) in first
+        .augmentation
+        .iter()
+        .map(|a| (first, a))
+        .chain(second.augmentation.iter().map(|a| (second, a)))
+    {
+        for c in &a.constants {
+            let value = owner
+                .params
+                .iter()
+                .find(|(n, _)| n == c.label)
+                .map_or(c.start, |(_, v)| *v);
+            starts.push((c.address.clone(), value));
+        }
+    }
+    let start = augmented_text(
+        deck,
+        &augs,
+        material,
+        &parameter_values(specs, &first.params),
+    )
+    .and_then(|text| write_work_deck(work, &job.deck, &name, &text))
+    .and_then(|path| set_constants(&path, job, &new_specs, &starts).map(|()| path));
+    let mut all = specs.to_vec();
+    all.extend(new_specs);
+    let outcome = match start {
+        Ok(path) => run(&name, &path, &all, &labels, Stage::Start),
+        Err(e) => {
+            h.status = Status::NotEvaluated(format!("the start deck cannot be written: {e}"));
+            h.seconds = t.elapsed().as_secs_f64();
+            return h;
+        }
+    };
+    match outcome {
+        Ok((c, score, params)) => {
+            h.at_bound = at_bound(&all, &c, &labels);
+            h.params = params;
+            h.score = Some(score);
+            h.deck = Some(c.deck.clone());
+            h.curves = c.result.curves;
+        }
+        Err(f) => h.status = Status::NotEvaluated(reason(&f)),
+    }
+    h.seconds = t.elapsed().as_secs_f64();
+    h
+}
+
+/// Write `values` (by address) into the constants `specs` of the deck at `path`, in place.
+fn set_constants(
+    path: &Path,
+    job: &Job,
+    specs: &[ParameterSpec],
+    values: &[(String, f64)],
+) -> Result<(), String> {
+    let (deck, model, _) =
+        calibrate::load_deck(path, &job.set, job.arguments.as_ref()).map_err(|f| reason(&f))?;
+    let mut edit = crate::deck::edit::DeckEdit::new(&deck);
+    for spec in specs {
+        let Some((_, v)) = values.iter().find(|(a, _)| *a == spec.name) else {
+            continue;
+        };
+        let located =
+            calibrate::params::locate(spec, &deck, &model).map_err(|d| d.message.clone())?;
+        match &spec.address {
+            calibrate::params::Address::Parameter(n) => {
+                edit.set_parameter(n, *v).map_err(|e| e.to_string())?
+            }
+            calibrate::params::Address::Constant { .. } => {
+                edit.replace(located.span, crate::deck::edit::format_value(*v))
+            }
+        }
+    }
+    let text = edit.apply_main().map_err(|e| e.to_string())?;
+    std::fs::write(path, text).map_err(|e| format!("cannot write {}: {e}", path.display()))
 }
 
 /// The report names of the fitted values of `c` that ended on a bound of `specs`.
@@ -1651,6 +1877,8 @@ fn verdict(
     decision: &Decision,
     base: &Score,
     hypotheses: &[Hypothesis],
+    parts: &[Vec<usize>],
+    remaining: Option<&Remaining>,
     noise: &Noise,
     mismatch: &[Region],
     regions: &[Region],
@@ -1686,11 +1914,29 @@ fn verdict(
                     )
                 })
                 .unwrap_or_default();
+            let held = |i: usize| {
+                hypotheses[i]
+                    .score
+                    .as_ref()
+                    .map_or("-".into(), |s| pct(s.heldout_nrmse))
+            };
+            // A pair: what each member reaches alone.
+            let members = match parts.get(*winner).map(Vec::as_slice) {
+                Some([a, b]) => format!(
+                    " Alone, {} reaches {} and {} {} held out: each carries part of the mismatch.",
+                    hypotheses[*a].physics,
+                    held(*a),
+                    hypotheses[*b].physics,
+                    held(*b)
+                ),
+                _ => String::new(),
+            };
+            let left = remaining.map_or(String::new(), |r| remaining_words(r, hypotheses, parts, *winner));
             Verdict {
                 physics: h.physics.clone(),
                 confidence: *confidence,
                 explanation: format!(
-                    "The model leaves out {} ({}). {place}. Adding it ({}) and refitting lowers the held-out NRMSE from {} to {} and the BIC by {:.0}{runner} (split: {split}; noise level {}).",
+                    "The model leaves out {} ({}). {place}. Adding it ({}) and refitting lowers the held-out NRMSE from {} to {} and the BIC by {:.0}{runner} (split: {split}; noise level {}).{members}{left}",
                     h.physics, h.signature, h.summary, pct(base.heldout_nrmse), pct(s.heldout_nrmse), base.bic - s.bic, pct(noise.sigma)
                 ),
                 signature: None,
@@ -1749,6 +1995,76 @@ fn verdict(
             }
         }
     }
+}
+
+/// What the single winner's residual still showed and what the pairs with it reached, in
+/// words (empty when that residual was noise by [`score::systematic_left`]).
+fn remaining_words(
+    r: &Remaining,
+    hypotheses: &[Hypothesis],
+    parts: &[Vec<usize>],
+    winner: usize,
+) -> String {
+    if !r.systematic {
+        return String::new();
+    }
+    let pct = |x: f64| format!("{:.2} %", 100.0 * x);
+    let place = r.regions.first().map_or(String::new(), |g| {
+        format!(
+            ", concentrated in {} of {} ({:.0} % of its energy where white noise would put {:.0} %)",
+            g.place,
+            g.signal,
+            100.0 * g.share,
+            100.0 * g.expected
+        )
+    });
+    let split = r
+        .signature
+        .direction_of_approach
+        .as_ref()
+        .filter(|a| !a.pairs.is_empty())
+        .map_or(String::new(), |a| {
+            format!(
+                "; at the ends of the holds the recording is {} of the range higher when a level is reached by loading than by unloading, the {} fit {}",
+                pct(a.recorded_split),
+                r.physics,
+                pct(a.simulated_split)
+            )
+        });
+    let tried: Vec<String> = hypotheses
+        .iter()
+        .enumerate()
+        .filter(|(i, h)| {
+            parts.get(*i).is_some_and(|p| p.len() == 2) && r.pairs.contains(&h.physics)
+        })
+        .map(|(_, h)| {
+            format!(
+                "{} {}",
+                h.physics,
+                h.score
+                    .as_ref()
+                    .map_or("not evaluated".into(), |s| pct(s.heldout_nrmse))
+            )
+        })
+        .collect();
+    let outcome = if parts.get(winner).is_some_and(|p| p.len() == 2) {
+        "the pair above has clear evidence over it".to_string()
+    } else if tried.is_empty() {
+        "no other candidate lowered the held-out error to pair it with".to_string()
+    } else {
+        format!(
+            "paired with it (each started from both single fits), {} held out: none with clear evidence over {} alone, so that part of the residual stays unexplained",
+            tried.join(", "),
+            r.physics
+        )
+    };
+    format!(
+        " The residual of {} is still systematic (held-out NRMSE {} against the noise level {}, lag-one autocorrelation {:.2}{place}{split}); {outcome}.",
+        r.physics,
+        pct(r.heldout_nrmse),
+        pct(r.noise.sigma),
+        r.noise.lag1
+    )
 }
 
 /// The residual's signature from the splits, in words.

@@ -76,6 +76,7 @@ pub fn to_json(d: &Diagnosis) -> Value {
         "regions": d.regions,
         "region_metrics": d.region_metrics,
         "plots": d.plots.iter().map(|p| file(p)).collect::<Vec<_>>(),
+        "remaining": d.remaining,
         "seconds": d.seconds,
     })
 }

@@ -32,6 +32,13 @@
 //! own member. For the same reason the runner-up of a single is never a pair that holds
 //! it.
 //!
+//! **Pairs after a single winner.** A single winner's own residual is judged by the rule
+//! that calls the residual of the model as given noise ([`systematic_left`]): when it is
+//! not white, its held-out NRMSE is above 1.25 σ and the locator still finds a region where
+//! it concentrates, the winner is paired with every other evaluated candidate that lowered
+//! the held-out error, and such a pair wins only by the combination rule above (clear
+//! evidence over the winner as over the model as given).
+//!
 //! **Confidence** (a plain 0–1 summary, not a probability): for a physics, the smaller of
 //! the held-out drop relative to a 50 % drop, (1 − H/H₀)/0.5, and the margin over the
 //! runner-up relative to 20 %, (1 − H/H_r)/0.2, each clipped to [0, 1] (1 when there is no
@@ -113,6 +120,15 @@ fn explaining(
                     .is_none_or(|single| explains(single, s, sigma))
             })
         })
+}
+
+/// Whether the residual a single winner leaves is still systematic, so that pairs with the
+/// winner are tried: the complement of the `none` rule of [`decide`] (a white residual, or
+/// a held-out error within 1.25 σ, is noise) applied to the winner's residual, and at least
+/// one region of the locator where that residual concentrates (`located`, the count of
+/// [`super::locate::concentrated`]). The same rule for every case: no threshold of its own.
+pub fn systematic_left(heldout_nrmse: f64, sigma: f64, white: bool, located: usize) -> bool {
+    !white && heldout_nrmse > 1.25 * sigma && located > 0
 }
 
 /// The verdict among `hypotheses` (only evaluated ones: `Some`) against `base`; `parts[i]`
@@ -268,6 +284,19 @@ mod tests {
         assert!(
             matches!(d, Decision::Unexplained { ref tied, .. } if tied.is_empty()),
             "{d:?}"
+        );
+    }
+
+    /// Requirement: pairs after a winner are tried only when its residual is systematic by
+    /// the three tests: not white, above 1.25 σ, and located somewhere.
+    #[test]
+    fn a_winner_leaves_a_systematic_residual_only_by_all_three_tests() {
+        assert!(systematic_left(0.0416, 0.0127, false, 5));
+        assert!(!systematic_left(0.0416, 0.0127, true, 5), "white");
+        assert!(!systematic_left(0.0150, 0.0127, false, 5), "within 1.25 σ");
+        assert!(
+            !systematic_left(0.0416, 0.0127, false, 0),
+            "nowhere concentrated"
         );
     }
 
