@@ -1057,13 +1057,7 @@ fn evaluate(
         (None, None) => unreachable!("(a) runs whenever (b) did not succeed"),
     };
     match chosen {
-        Ok((c, score, params)) => {
-            h.at_bound = at_bound(&all, &c, &labels);
-            h.params = params;
-            h.score = Some(score);
-            h.deck = Some(c.deck.clone());
-            h.curves = c.result.curves;
-        }
+        Ok((c, score, params)) => record_fit(&mut h, &all, &labels, c, score, params),
         Err(f) => {
             h.status = Status::NotEvaluated(match &from_deck {
                 Err(e) => format!("the deck cannot be augmented: {e}"),
@@ -1196,13 +1190,7 @@ fn evaluate_pair_from_fits(
         }
     };
     match outcome {
-        Ok((c, score, params)) => {
-            h.at_bound = at_bound(&all, &c, &labels);
-            h.params = params;
-            h.score = Some(score);
-            h.deck = Some(c.deck.clone());
-            h.curves = c.result.curves;
-        }
+        Ok((c, score, params)) => record_fit(&mut h, &all, &labels, c, score, params),
         Err(f) => h.status = Status::NotEvaluated(reason(&f)),
     }
     h.seconds = t.elapsed().as_secs_f64();
@@ -1239,6 +1227,23 @@ fn set_constants(
 }
 
 /// The report names of the fitted values of `c` that ended on a bound of `specs`.
+/// Store a finished fit in its hypothesis: parameters, score, fitted deck and curves, and
+/// which parameters ended at a bound.
+fn record_fit(
+    h: &mut Hypothesis,
+    specs: &[ParameterSpec],
+    labels: &[(String, String)],
+    c: calibrate::Calibration,
+    score: Score,
+    params: Vec<(String, f64)>,
+) {
+    h.at_bound = at_bound(specs, &c, labels);
+    h.params = params;
+    h.score = Some(score);
+    h.deck = Some(c.deck.clone());
+    h.curves = c.result.curves;
+}
+
 fn at_bound(
     specs: &[ParameterSpec],
     c: &calibrate::Calibration,

@@ -322,21 +322,12 @@ impl RefinementMatrix {
         self.norm_inf = row_sums.iter().fold(0.0, |m: f64, &s| m.max(s));
     }
 
-    /// `r = b − A x` with A symmetric, stored as its lower triangle.
+    /// `r = b − A x`, with the Newton module's product over both triangles.
     fn residual(&self, b: &[f64], x: &[f64], r: &mut [f64]) {
-        r.copy_from_slice(b);
-        let (col_ptr, row_idx) = (self.pattern.col_ptr(), self.pattern.row_idx());
-        for (col, &x_col) in x.iter().enumerate() {
-            let range = col_ptr[col] as usize..col_ptr[col + 1] as usize;
-            let mut transposed = 0.0;
-            for (&row, &a) in row_idx[range.clone()].iter().zip(&self.values[range]) {
-                let row = row as usize;
-                r[row] -= a * x_col;
-                if row != col {
-                    transposed += a * x[row];
-                }
-            }
-            r[col] -= transposed;
+        r.fill(0.0);
+        crate::solve::newton::multiply_add(&self.pattern, &self.values, x, r);
+        for (r, &b) in r.iter_mut().zip(b) {
+            *r = b - *r;
         }
     }
 }
