@@ -20,6 +20,7 @@ pub mod registry;
 pub mod shape;
 pub mod solid;
 pub mod spring;
+mod stiffness;
 #[cfg(test)]
 mod test_support;
 

@@ -38,6 +38,7 @@
 
 use super::quadrature::Rule;
 use super::shape::Shape;
+use super::stiffness::MaterialStiffness;
 use super::{
     Element, ElementError, ElementInput, ElementOutput, ElementRequest, Kinematics, PointResult,
     MAX_ELEMENT_NODES, MAX_INTEGRATION_POINTS,
@@ -178,6 +179,7 @@ impl Geometry {
 struct EvaluationScratch {
     geometry: Geometry,
     evaluations: Vec<PointEvaluation>,
+    material_stiffness: MaterialStiffness,
 }
 
 thread_local! {
@@ -192,6 +194,7 @@ impl EvaluationScratch {
             Box::new(EvaluationScratch {
                 geometry: Geometry::zeroed(),
                 evaluations: Vec::with_capacity(MAX_INTEGRATION_POINTS),
+                material_stiffness: MaterialStiffness::default(),
             })
         })
     }
@@ -320,6 +323,7 @@ impl Element for Continuum {
         let EvaluationScratch {
             geometry,
             evaluations,
+            material_stiffness,
         } = &mut *scratch;
         self.fill_geometry(input.reference, geometry)?;
         let geometry = &*geometry;
@@ -410,6 +414,7 @@ impl Element for Continuum {
         };
 
         // Pass 2: stresses, forces and stiffness.
+        material_stiffness.start(ndof);
         let mut volume_gradient = [0.0; 3 * MAX_ELEMENT_NODES];
         let mut b = [[[0.0; 3]; 6]; MAX_ELEMENT_NODES];
         for (q, eval) in evaluations.iter().enumerate() {
@@ -453,45 +458,9 @@ impl Element for Continuum {
 
             if with_stiffness {
                 let tangent: Matrix6<f64> = tangent.unwrap_or_else(Matrix6::zeros);
-                // D B_b for every b, then B_aᵀ (D B_b).
-                let mut db = [[[0.0; 3]; 6]; MAX_ELEMENT_NODES];
-                for bb in 0..n {
-                    for v in 0..6 {
-                        for j in 0..3 {
-                            let mut sum = 0.0;
-                            for w in 0..6 {
-                                sum += tangent[(v, w)] * b[bb][w][j];
-                            }
-                            db[bb][v][j] = sum * dv;
-                        }
-                    }
-                }
-                for bb in 0..n {
-                    let sgb = if finite {
-                        stress * Vector3::from(gradients[bb])
-                    } else {
-                        Vector3::zeros()
-                    };
-                    for a in 0..n {
-                        let geometric = if finite {
-                            Vector3::from(gradients[a]).dot(&sgb) * dv
-                        } else {
-                            0.0
-                        };
-                        for j in 0..3 {
-                            let col = (3 * bb + j) * ndof;
-                            for i in 0..3 {
-                                let mut sum = 0.0;
-                                for v in 0..6 {
-                                    sum += b[a][v][i] * db[bb][v][j];
-                                }
-                                if i == j {
-                                    sum += geometric;
-                                }
-                                out.stiffness[col + 3 * a + i] += sum;
-                            }
-                        }
-                    }
+                material_stiffness.add_point(&b[..n], &tangent, dv);
+                if finite {
+                    material_stiffness.add_geometric(gradients, &stress, dv);
                 }
                 if mean.is_some() {
                     let f_inv_t = f
@@ -542,6 +511,7 @@ impl Element for Continuum {
         }
 
         if with_stiffness {
+            material_stiffness.add_to(&mut out.stiffness);
             if let Some((_, u_mean)) = mean {
                 let factor = u_mean.d2u_dj2 / reference_volume;
                 for col in 0..ndof {

@@ -592,10 +592,11 @@ pub fn run_step(
         }
         if let Some(p) = state.solver.as_ref().and_then(|s| s.precision_statistics()) {
             eprintln!(
-                "step {}: precision: {} f32 factorizations, {} refinement steps, {} falls back to f64{}",
+                "step {}: precision: {} f32 factorizations, {} refinement steps, {} inexact Newton solves, {} falls back to f64{}",
                 step + 1,
                 p.single_factorizations,
                 p.refinement_steps,
+                p.inexact_solves,
                 p.fallbacks,
                 p.fallback_reason.map(|r| format!(" ({r})")).unwrap_or_default()
             );
@@ -1091,9 +1092,12 @@ fn attempt_increment(
                 .map(|d| if fixed[d] { 0.0 } else { -residual[d] })
                 .collect();
             let solve_start = std::time::Instant::now();
+            // A reused kernel's correction is approximate by construction (the kernel is
+            // an older tangent): solving it to f64's backward error buys nothing.
+            let forcing = newton::forcing_term(&history);
             reuse
                 .bfgs
-                .solve(&mut rhs, |v| solver.solve_in_place(v))
+                .solve(&mut rhs, |v| solver.solve_in_place_to(v, forcing))
                 .map_err(|e| {
                     AttemptFailure::Recoverable(format!("the quasi-Newton solve failed: {e}"))
                 })?;

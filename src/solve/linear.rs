@@ -339,6 +339,9 @@ pub struct PrecisionStatistics {
     pub single_factorizations: u32,
     /// Refinement steps (f32 solves after the first, each with an f64 residual).
     pub refinement_steps: u32,
+    /// Solves that stopped at the caller's relative residual (an inexact Newton step) before
+    /// reaching f64's backward error.
+    pub inexact_solves: u32,
     /// Falls back to f64: 0 or 1, after which the solver stays in f64.
     pub fallbacks: u32,
     /// Why it fell back.
@@ -781,6 +784,19 @@ impl SymmetricSolver {
     /// Solve `A x = rhs` in place with the last factorization (mixed precision: refined to
     /// f64's backward error, or solved again in f64 if the refinement stalls).
     pub fn solve_in_place(&mut self, rhs: &mut [f64]) -> Result<(), LinearSolveError> {
+        self.solve_in_place_to(rhs, 0.0)
+    }
+
+    /// Solve `A x = rhs` in place to the relative residual `forcing` (η ≥ 0): a
+    /// mixed-precision solve may stop refining once `‖b − A x‖∞ ≤ η ‖b‖∞`, the inexact Newton
+    /// condition of Dembo, Eisenstat and Steihaug (SIAM J. Numer. Anal. 19, 1982), or when
+    /// it meets f64's backward error, whichever comes first. η = 0 asks for the latter. An
+    /// f64 factorization solves exactly whatever η is.
+    pub fn solve_in_place_to(
+        &mut self,
+        rhs: &mut [f64],
+        forcing: f64,
+    ) -> Result<(), LinearSolveError> {
         check_len("right-hand side", self.dof_count, rhs.len())?;
         let kind = self.factored.ok_or(LinearSolveError::NotFactored)?;
         let par = self.options.parallelism;
@@ -796,7 +812,7 @@ impl SymmetricSolver {
                 }
                 Ok(())
             }
-            FactorValues::Single(_) => self.solve_refined(kind, rhs),
+            FactorValues::Single(_) => self.solve_refined(kind, rhs, forcing),
         }
     }
 
@@ -824,6 +840,7 @@ impl SymmetricSolver {
         &mut self,
         kind: SymmetricFactorization,
         rhs: &mut [f64],
+        forcing: f64,
     ) -> Result<(), LinearSolveError> {
         let b = rhs.to_vec();
         let b_norm = norm(&b);
@@ -841,11 +858,17 @@ impl SymmetricSolver {
         let mut previous = f64::INFINITY;
         let mut converged = false;
         let backward = (b.len() as f64).sqrt() * MIXED_BACKWARD_ERROR * matrix.norm_inf;
+        let sufficient = forcing.max(0.0) * norm_inf(&b);
         for step in 0..=MAX_REFINEMENT_STEPS {
             matrix.residual(&b, &x, &mut residual);
             let r_norm = norm_inf(&residual);
             let target = backward * norm_inf(&x);
             if r_norm <= target {
+                converged = true;
+                break;
+            }
+            if r_norm <= sufficient {
+                self.precision_statistics.inexact_solves += 1;
                 converged = true;
                 break;
             }
@@ -929,8 +952,18 @@ impl TangentSolver {
     }
 
     pub fn solve_in_place(&mut self, rhs: &mut [f64]) -> Result<(), LinearSolveError> {
+        self.solve_in_place_to(rhs, 0.0)
+    }
+
+    /// Solve to the relative residual `forcing` ([`SymmetricSolver::solve_in_place_to`]);
+    /// LU solves exactly.
+    pub fn solve_in_place_to(
+        &mut self,
+        rhs: &mut [f64],
+        forcing: f64,
+    ) -> Result<(), LinearSolveError> {
         match self {
-            Self::Symmetric(s) => s.solve_in_place(rhs),
+            Self::Symmetric(s) => s.solve_in_place_to(rhs, forcing),
             Self::Unsymmetric(s) => s.solve_in_place(rhs),
         }
     }
@@ -1656,6 +1689,64 @@ mod tests {
         let mut zero = vec![0.0; n];
         mixed.solve_in_place(&mut zero).unwrap();
         assert!(zero.iter().all(|&v| v == 0.0));
+    }
+
+    /// Requirement: a solve given a forcing term η stops refining once
+    /// ‖b − A x‖∞ ≤ η ‖b‖∞ (an inexact Newton step), counts it, and is still refined to f64's
+    /// backward error when η is below what the f32 solve reaches.
+    #[test]
+    fn mixed_precision_stops_at_the_forcing_term() {
+        let n = 200;
+        let (plan, values) = spring_chain(
+            n,
+            PatternKind::SymmetricLower,
+            |e| spring(1.0 + (e % 7) as f64),
+            |d| 1e-3 * (1 + d % 3) as f64,
+        );
+        let pattern = std::sync::Arc::new(plan.pattern.clone());
+        let mut mixed = SymmetricSolver::analyze(
+            &plan.pattern,
+            SolverOptions {
+                precision: FactorPrecision::Mixed,
+                ..Default::default()
+            },
+        )
+        .unwrap();
+        mixed.share_pattern(&pattern);
+        mixed
+            .factor(&pattern, &values, SymmetricFactorization::Ldlt)
+            .unwrap();
+        let b = rhs(n);
+        let relative_residual = |mixed: &SymmetricSolver, x: &[f64]| {
+            let mut r = vec![0.0; n];
+            mixed.refinement.as_ref().unwrap().residual(&b, x, &mut r);
+            norm_inf(&r) / norm_inf(&b)
+        };
+        let mut loose = b.clone();
+        mixed.solve_in_place_to(&mut loose, 1e-3).unwrap();
+        let stats = mixed.precision_statistics();
+        assert_eq!(
+            (stats.refinement_steps, stats.inexact_solves),
+            (0, 1),
+            "{stats:?}"
+        );
+        let loose_residual = relative_residual(&mixed, &loose);
+        assert!(loose_residual <= 1e-3, "{loose_residual:e}");
+        // The f32 answer alone is well short of f64's backward error.
+        assert!(loose_residual > 1e-12, "{loose_residual:e}");
+        let mut tight = b.clone();
+        mixed.solve_in_place_to(&mut tight, 1e-14).unwrap();
+        let stats = mixed.precision_statistics();
+        assert!(stats.refinement_steps >= 1, "{stats:?}");
+        let kept = mixed.refinement.as_ref().unwrap();
+        let mut r = vec![0.0; n];
+        kept.residual(&b, &tight, &mut r);
+        let target = (n as f64).sqrt() * MIXED_BACKWARD_ERROR * kept.norm_inf * norm_inf(&tight);
+        assert!(
+            norm_inf(&r) <= ROUND_OFF_FLOOR * target,
+            "{:e} vs {target:e}",
+            norm_inf(&r)
+        );
     }
 
     /// Requirement: a matrix too ill-conditioned for an f32 factor (springs from 1 down to

@@ -158,6 +158,41 @@ impl Controls {
     }
 }
 
+/// Largest forcing term handed to a solve: beyond it an inexact step would no longer be a
+/// Newton step worth the name.
+pub const FORCING_MAX: f64 = 0.1;
+
+/// γ of the forcing term: the solve's residual stays a tenth of the next residual that
+/// quadratic convergence predicts, so the accepted inexactness does not show in the
+/// iteration count.
+const FORCING_GAMMA: f64 = 0.1;
+
+/// The relative residual `η_k` the linear solve of Newton iteration k may leave,
+/// ‖K c + R‖ ≤ η_k ‖R‖ (inexact Newton: Dembo, Eisenstat and Steihaug, SIAM J. Numer. Anal.
+/// 19, 1982), from the residual history r_0 … r_k of the attempt: Eisenstat and Walker's
+/// choice 2 (SIAM J. Sci. Comput. 17, 1996), η_k = γ (r_k / r_{k−1})², γ = 0.1, at most
+/// [`FORCING_MAX`]. The first iteration of an attempt solves exactly (η = 0): there is no
+/// rate to go by, and a linear increment must converge at its first iteration (ε_ℓ).
+/// Quadratic convergence is kept: η_k r_k ≈ γ r_k³ / r_{k−1}² ≈ γ r_{k+1}.
+///
+/// Where it is used: the quasi-Newton solves on a reused kernel, whose corrections are
+/// approximate by construction (an older tangent with BFGS updates), so the f32 answer of a
+/// mixed-precision solve (relative residual about 10⁻⁶ on the tangents measured) is accepted
+/// without refinement steps ([`crate::solve::linear::SymmetricSolver::solve_in_place_to`]).
+/// Full Newton corrections stay exact: the last one fixes the converged state, and a
+/// piecewise-linear law (a tabulated spring) converges to round-off in one exact step, which
+/// an inexact one would leave at the f32 level.
+pub fn forcing_term(residual_history: &[f64]) -> f64 {
+    let [.., previous, current] = residual_history else {
+        return 0.0;
+    };
+    let ratio = current / previous;
+    if !ratio.is_finite() || ratio < 0.0 {
+        return 0.0;
+    }
+    (FORCING_GAMMA * ratio * ratio).min(FORCING_MAX)
+}
+
 /// y += A x for a symmetric matrix stored as its lower triangle in `pattern`.
 pub fn symmetric_multiply_add(pattern: &SparsityPattern, values: &[f64], x: &[f64], y: &mut [f64]) {
     let col_ptr = pattern.col_ptr();
@@ -262,6 +297,19 @@ mod tests {
         table.push(&[0, 1]);
         table.push(&[1, 2]);
         AssemblyPlan::build(table, 3, PatternKind::SymmetricLower).unwrap()
+    }
+
+    /// Requirement: the forcing term solves the first iteration exactly, follows
+    /// γ (r_k / r_{k−1})² after it, is capped, and falls back to an exact solve on a history
+    /// that gives no rate.
+    #[test]
+    fn forcing_term_follows_the_convergence_rate() {
+        assert_eq!(forcing_term(&[]), 0.0);
+        assert_eq!(forcing_term(&[3.0]), 0.0);
+        assert!((forcing_term(&[1.0, 0.5, 0.01]) - 0.1 * 0.02 * 0.02).abs() < 1e-15);
+        assert_eq!(forcing_term(&[1.0, 4.0]), FORCING_MAX);
+        assert_eq!(forcing_term(&[0.0, 0.0]), 0.0);
+        assert_eq!(forcing_term(&[1.0, f64::NAN]), 0.0);
     }
 
     /// Requirement: the lower-triangle product equals the dense symmetric product.
