@@ -46,6 +46,21 @@ pub struct RebarInstance {
     pub slot: usize,
 }
 
+impl RebarInstance {
+    /// RBANG of the instance's points, in point order, at the global displacements `u`
+    /// (`element::rebar::cord_angle`: output only, not computed by the force path).
+    pub fn angles<'a>(&'a self, u: &[[f64; 3]]) -> impl Iterator<Item = f64> + 'a {
+        let mut ue = [[0.0; 3]; crate::element::MAX_ELEMENT_NODES];
+        let n = self.dofs.len() / 3;
+        for (a, d) in self.dofs.chunks_exact(3).enumerate() {
+            ue[a] = u[d[0] as usize / 3];
+        }
+        self.points
+            .iter()
+            .map(move |p| crate::element::rebar::cord_angle(p, &ue[..n]))
+    }
+}
+
 /// All rebar of the system and the cord results of the last evaluation.
 #[derive(Clone, Debug, Default)]
 pub struct Rebars {
@@ -405,16 +420,24 @@ impl Rebars {
         });
     }
 
-    /// RBFOR (`force`) or RBANG per element and rebar slot, NaN where an element has fewer
-    /// rebar points: `values[element · max_points_per_element + slot]`.
-    pub fn element_values(&self, element_count: usize, force: bool) -> Vec<f64> {
+    /// RBFOR (`force`, from the last force evaluation) or RBANG (computed here at the
+    /// displacements `u`, [`RebarInstance::angles`]) per element and rebar slot, NaN where an
+    /// element has fewer rebar points: `values[element · max_points_per_element + slot]`.
+    pub fn element_values(&self, element_count: usize, force: bool, u: &[[f64; 3]]) -> Vec<f64> {
         let slots = self.max_points_per_element;
         let mut values = vec![f64::NAN; element_count * slots];
         for inst in &self.instances {
-            for q in 0..inst.points.len() {
-                let r = &self.results[inst.result_offset + q];
-                values[inst.element as usize * slots + inst.slot + q] =
-                    if force { r.force } else { r.angle };
+            let at = inst.element as usize * slots + inst.slot;
+            let target = &mut values[at..at + inst.points.len()];
+            if force {
+                let results = &self.results[inst.result_offset..][..inst.points.len()];
+                for (v, r) in target.iter_mut().zip(results) {
+                    *v = r.force;
+                }
+            } else {
+                for (v, angle) in target.iter_mut().zip(inst.angles(u)) {
+                    *v = angle;
+                }
             }
         }
         values

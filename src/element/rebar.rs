@@ -27,7 +27,8 @@
 //! to SENER's total ALLSE).
 //! RBANG is the angle, in degrees, of the current cord t from the current image F e₁ of
 //! the layer's local 1-direction e₁, measured in the current layer plane spanned by F e₁
-//! and F e₂ (positive from F e₁ towards F e₂).
+//! and F e₂ (positive from F e₁ towards F e₂); it is output only, computed by [`cord_angle`]
+//! where it is written.
 
 #![allow(
     clippy::needless_range_loop,
@@ -52,13 +53,12 @@ pub struct CordPoint {
     pub volume: f64,
 }
 
-/// What a cord point reports.
+/// What a cord point reports from the force evaluation. The current cord angle (RBANG) is
+/// output only, so it is not part of it: [`cord_angle`] computes it when it is written.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct CordResult {
     /// Cord force (Abaqus RBFOR), force.
     pub force: f64,
-    /// Current cord angle from the local 1-direction, degrees (Abaqus RBANG).
-    pub angle: f64,
     /// Cord stretch λ.
     pub stretch: f64,
     /// Strain energy of the point (absolute: ΔV W, ΔV ½ E ε² for a linear cord).
@@ -79,14 +79,7 @@ pub fn cord_point(
 ) -> CordResult {
     let n = point.gradients.len();
     let ndof = 3 * n;
-    let mut f = Matrix3::<f64>::identity();
-    for (ua, g) in u.iter().zip(&point.gradients) {
-        for i in 0..3 {
-            for k in 0..3 {
-                f[(i, k)] += ua[i] * g[k];
-            }
-        }
-    }
+    let f = deformation_gradient(point, u);
     let a0 = Vector3::from(point.direction);
     let mut ga = [0.0; MAX_ELEMENT_NODES];
     for (a, g) in point.gradients.iter().enumerate() {
@@ -94,7 +87,6 @@ pub fn cord_point(
     }
     let t = f * a0;
     let dv = point.volume;
-    let angle = current_angle(&f, &t, &point.local);
     match kinematics {
         Kinematics::Finite => {
             let lambda = t.norm().max(f64::MIN_POSITIVE);
@@ -128,7 +120,6 @@ pub fn cord_point(
             }
             CordResult {
                 force: area * sigma / lambda,
-                angle,
                 stretch: lambda,
                 energy: dv * energy,
             }
@@ -159,12 +150,34 @@ pub fn cord_point(
             }
             CordResult {
                 force: area * sigma,
-                angle,
                 stretch: 1.0 + strain,
                 energy: dv * energy,
             }
         }
     }
+}
+
+/// F = I + Σ_a u_a ⊗ ∇_X N_a: the host's deformation gradient at a cord point.
+fn deformation_gradient(point: &CordPoint, u: &[[f64; 3]]) -> Matrix3<f64> {
+    let mut f = Matrix3::<f64>::identity();
+    for (ua, g) in u.iter().zip(&point.gradients) {
+        for i in 0..3 {
+            for k in 0..3 {
+                f[(i, k)] += ua[i] * g[k];
+            }
+        }
+    }
+    f
+}
+
+/// RBANG of a cord point at the host's nodal displacements `u`: the angle (degrees) of the
+/// current cord t = F a₀ from F e₁ in the current layer plane (NaN where F maps the layer
+/// plane to a line). Output only: the force path ([`cord_point`]) does not compute it, so an
+/// explicit run pays for it at the frames and samples that write it, not at every increment.
+pub fn cord_angle(point: &CordPoint, u: &[[f64; 3]]) -> f64 {
+    let f = deformation_gradient(point, u);
+    let t = f * Vector3::from(point.direction);
+    current_angle(&f, &t, &point.local)
 }
 
 /// Angle (degrees) of `t` from F e₁ in the plane of F e₁, F e₂.
@@ -702,7 +715,8 @@ mod tests {
                 &mut f,
                 None,
             );
-            assert!(r.force.abs() < 1e-12 && r.angle.abs() < 1e-9, "{r:?}");
+            let angle = cord_angle(p, &u);
+            assert!(r.force.abs() < 1e-12 && angle.abs() < 1e-9, "{r:?} {angle}");
         }
         assert!(f.iter().all(|v| v.abs() < 1e-12));
         let lambda = 1.3;

@@ -852,7 +852,11 @@ impl Recorder {
                         (slots > 0).then(|| {
                             let n = system.model.mesh.elements.len();
                             let force = variable == ElementVariable::RBFOR;
-                            (variable, slots, system.rebar.element_values(n, force))
+                            (
+                                variable,
+                                slots,
+                                system.rebar.element_values(n, force, &state.displacement),
+                            )
                         })
                     }
                     _ => Some((
@@ -1142,13 +1146,18 @@ impl Recorder {
                         if !wanted.contains(&inst.element) {
                             continue;
                         }
-                        for q in 0..inst.points.len() {
-                            let r = &system.rebar.results[inst.result_offset + q];
-                            rows.push((
-                                mesh.elements.labels[inst.element as usize],
-                                (inst.slot + q) as u32 + 1,
-                                if force { r.force } else { r.angle },
-                            ));
+                        let label = mesh.elements.labels[inst.element as usize];
+                        let slot = |q: usize| (inst.slot + q) as u32 + 1;
+                        if force {
+                            let results =
+                                &system.rebar.results[inst.result_offset..][..inst.points.len()];
+                            for (q, r) in results.iter().enumerate() {
+                                rows.push((label, slot(q), r.force));
+                            }
+                        } else {
+                            for (q, angle) in inst.angles(&state.displacement).enumerate() {
+                                rows.push((label, slot(q), angle));
+                            }
                         }
                     }
                     rows.sort_by_key(|r| (r.0, r.1));
