@@ -940,4 +940,170 @@ mod tests {
             );
         }
     }
+
+    /// A 2 × 2 × 2 neo-Hooke C3D8 block of side 1 (nodes 1 + i + 3 (j + 3 k)) with the cord
+    /// definitions `cords` (a `*REBAR` block, or surface elements with their section and
+    /// `*EMBEDDED ELEMENT`) and `*ELASTIC` cords of modulus 1000.
+    fn block_with(cords: &str) -> Model {
+        let mut text = String::from("*NODE\n");
+        for k in 0..3 {
+            for j in 0..3 {
+                for i in 0..3 {
+                    let id = 1 + i + 3 * (j + 3 * k);
+                    text += &format!(
+                        "{id}, {}, {}, {}\n",
+                        0.5 * i as f64,
+                        0.5 * j as f64,
+                        0.5 * k as f64
+                    );
+                }
+            }
+        }
+        text += "*ELEMENT, TYPE=C3D8, ELSET=BLOCK\n";
+        let mut e = 1;
+        for k in 0..2 {
+            for j in 0..2 {
+                for i in 0..2 {
+                    let id = |a: usize, b: usize, c: usize| 1 + a + 3 * (b + 3 * c);
+                    text += &format!(
+                        "{e}, {}, {}, {}, {}, {}, {}, {}, {}\n",
+                        id(i, j, k),
+                        id(i + 1, j, k),
+                        id(i + 1, j + 1, k),
+                        id(i, j + 1, k),
+                        id(i, j, k + 1),
+                        id(i + 1, j, k + 1),
+                        id(i + 1, j + 1, k + 1),
+                        id(i, j + 1, k + 1)
+                    );
+                    e += 1;
+                }
+            }
+        }
+        text += "*MATERIAL, NAME=RUBBER\n*HYPERELASTIC, NEO HOOKE\n0.5, 0.02\n\
+                 *MATERIAL, NAME=CORD\n*ELASTIC\n1000., 0.3\n\
+                 *SOLID SECTION, ELSET=BLOCK, MATERIAL=RUBBER\n";
+        text += cords;
+        let (_, model, diags) = crate::load_text(
+            std::path::Path::new("block.inp"),
+            &text,
+            &Default::default(),
+        );
+        assert!(!diags.has_errors(), "{:?}", diags.diagnostics);
+        model
+    }
+
+    /// Requirement (issue 7, Newton with angled cords): the assembled global tangent of a
+    /// block with an angled ply of linear cords, through the host's scatter, the symmetric
+    /// (lower) storage and, for the embedded layer, the elimination u_s = Σ N_a u_a, is the
+    /// derivative of the assembled residual: every column K e_j against a central difference
+    /// of the residual over the independent dofs, at a finite stretch and shear where the
+    /// cords carry force (so that their geometric term counts), within 1e-6 of the largest
+    /// entry. Continuum `*REBAR` at 20° and a ±20° pair, and an embedded SFM3D4 layer at
+    /// 20° off the element faces.
+    #[test]
+    fn assembled_tangent_of_angled_cords_matches_finite_differences() {
+        use crate::analysis::sparsity::PatternKind;
+        use crate::analysis::system::System;
+        use crate::element::registry::Convention;
+        use crate::element::Kinematics;
+        let embedded =
+            "*NODE\n101, 0., 0.3, 0.\n102, 1., 0.3, 0.\n103, 1., 0.3, 1.\n104, 0., 0.3, 1.\n\
+             *ELEMENT, TYPE=SFM3D4, ELSET=PLY\n101, 101, 102, 103, 104\n\
+             *SURFACE SECTION, ELSET=PLY\n*REBAR LAYER\nL1, 0.01, 0.1, 0., CORD, 20.\n\
+             *EMBEDDED ELEMENT, HOST ELSET=BLOCK\nPLY\n";
+        let cases = [
+            (
+                "continuum 20°",
+                "*REBAR, ELEMENT=CONTINUUM, MATERIAL=CORD, GEOMETRY=ISOPARAMETRIC, NAME=P\n\
+                 BLOCK, 0.01, 0.1, 20., 0.5, 1, 3\n"
+                    .to_string(),
+            ),
+            (
+                "continuum ±20°",
+                "*REBAR, ELEMENT=CONTINUUM, MATERIAL=CORD, GEOMETRY=ISOPARAMETRIC, NAME=P\n\
+                 BLOCK, 0.01, 0.1, 20., 0.3, 1, 3\nBLOCK, 0.01, 0.1, -20., 0.7, 1, 3\n"
+                    .to_string(),
+            ),
+            ("embedded 20°", embedded.to_string()),
+        ];
+        for (name, cords) in &cases {
+            let model = block_with(cords);
+            let mut system = System::build(&model, Convention::Abaqus, PatternKind::SymmetricLower)
+                .unwrap_or_else(|d| panic!("{d:?}"));
+            assert!(!system.rebar.is_empty());
+            let nodes = system.node_count;
+            let dofs = 3 * nodes;
+            // Stretch 1.2 along X, shear 0.15 in XZ, and a smooth non-affine part.
+            let coords = model.mesh.nodes.coords.clone();
+            let mut u: Vec<[f64; 3]> = coords
+                .iter()
+                .map(|x| {
+                    [
+                        0.2 * x[0] + 0.15 * x[2] + 0.02 * (3.0 * x[1]).sin(),
+                        -0.05 * x[1] + 0.01 * (2.0 * x[0]).cos(),
+                        -0.04 * x[2] + 0.02 * x[0] * x[1],
+                    ]
+                })
+                .collect();
+            system.constraints.apply(&mut u);
+            let start = vec![[0.0; 3]; nodes];
+            let entries = system.plan.pattern.stored_entries();
+            let mut values = vec![0.0; entries];
+            let mut residual = vec![0.0; dofs];
+            system
+                .assemble(
+                    &start,
+                    &u,
+                    1.0,
+                    1.0,
+                    Kinematics::Finite,
+                    Some(&mut values[..]),
+                    &mut residual,
+                    None,
+                )
+                .unwrap();
+            let free: Vec<usize> = (0..dofs)
+                .filter(|&d| !system.constraints.is_dependent(d))
+                .collect();
+            assert_eq!(free.len() < dofs, name.starts_with("embedded"), "{name}");
+            let scale = values.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+            let h = 1e-6;
+            let mut worst: f64 = 0.0;
+            for &j in &free {
+                let mut column = vec![0.0; dofs];
+                let mut unit = vec![0.0; dofs];
+                unit[j] = 1.0;
+                crate::solve::newton::multiply_add(
+                    &system.plan.pattern,
+                    &values,
+                    &unit,
+                    &mut column,
+                );
+                let mut at = |delta: f64| {
+                    let mut v = u.clone();
+                    v[j / 3][j % 3] += delta;
+                    system.constraints.apply(&mut v);
+                    let mut r = vec![0.0; dofs];
+                    system
+                        .assemble(&start, &v, 1.0, 1.0, Kinematics::Finite, None, &mut r, None)
+                        .unwrap();
+                    r
+                };
+                let (plus, minus) = (at(h), at(-h));
+                for &i in &free {
+                    let fd = (plus[i] - minus[i]) / (2.0 * h);
+                    worst = worst.max((fd - column[i]).abs());
+                }
+            }
+            assert!(
+                worst < 1e-6 * scale,
+                "{name}: |K − FD| = {worst:e} of {scale:e}"
+            );
+            println!(
+                "{name}: {} free dofs, |K − FD| = {worst:.2e} of max |K| {scale:.3e}",
+                free.len()
+            );
+        }
+    }
 }

@@ -830,3 +830,306 @@ fn hyperelastic_cords_verification_deck() {
     );
     assert!((e.allwk - e.allse).abs() < 1e-2 * stored, "{e:?}");
 }
+
+/// An `n`³ block of side 1 of C3D8 (neo-Hooke C10 = 0.5, D1 = 0.02; nodes as
+/// `common::brick_elements` numbers them) with linear cords (E_c = 1000, A = 0.01, s = 0.1),
+/// `cords` their definition (`*REBAR` lines on element set BLOCK, or an embedded grid of
+/// surface elements: [`embedded_grid`]); `load` "tension" pulls the face X = 1 to 1.3
+/// (symmetry planes X, Y, Z = 0), "shear" moves the top face Z = 1 by 0.3 along X over
+/// the fixed bottom; NLGEOM, ten fixed increments, Newton continued to r/q ≤ 1e-10 (so that
+/// its asymptotic range is seen; Abaqus's default R_n = 5e-3 stops it after 2-3 corrections).
+fn angled_block(n: usize, cords: &str, load: &str) -> String {
+    let h = 1.0 / n as f64;
+    let mut s = String::from("*HEADING\nangled cords\n*NODE\n");
+    let id = |i: usize, j: usize, k: usize| 1 + i + (n + 1) * (j + (n + 1) * k);
+    let mut faces: [Vec<usize>; 5] = Default::default(); // X = 0, X = 1, Y = 0, Z = 0, Z = 1
+    for k in 0..=n {
+        for j in 0..=n {
+            for i in 0..=n {
+                s += &format!(
+                    "{}, {}, {}, {}\n",
+                    id(i, j, k),
+                    i as f64 * h,
+                    j as f64 * h,
+                    k as f64 * h
+                );
+                for (f, on) in [i == 0, i == n, j == 0, k == 0, k == n]
+                    .into_iter()
+                    .enumerate()
+                {
+                    if on {
+                        faces[f].push(id(i, j, k));
+                    }
+                }
+            }
+        }
+    }
+    for (name, members) in ["XMIN", "XMAX", "YMIN", "ZMIN", "ZMAX"].iter().zip(&faces) {
+        s += &format!("*NSET, NSET={name}\n");
+        for chunk in members.chunks(12) {
+            s += &(chunk
+                .iter()
+                .map(|m| m.to_string())
+                .collect::<Vec<_>>()
+                .join(", ")
+                + "\n");
+        }
+    }
+    s += "*ELEMENT, TYPE=C3D8, ELSET=BLOCK\n";
+    s += &common::brick_elements(n, n, n);
+    s += "*MATERIAL, NAME=RUBBER\n*HYPERELASTIC, NEO HOOKE\n0.5, 0.02\n*MATERIAL, NAME=CORD\n*ELASTIC\n1000., 0.3\n\
+          *SOLID SECTION, ELSET=BLOCK, MATERIAL=RUBBER\n";
+    s += cords;
+    let (fixed, moved) = match load {
+        "tension" => ("XMIN, 1, 1\nYMIN, 2, 2\nZMIN, 3, 3\n", "XMAX, 1, 1, 0.3\n"),
+        "shear" => ("ZMIN, 1, 3\n", "ZMAX, 1, 1, 0.3\nZMAX, 2, 3\n"),
+        other => panic!("no load {other}"),
+    };
+    s += &format!(
+        "*BOUNDARY\n{fixed}*STEP, NLGEOM=YES, INC=100\n*CONTROLS, PARAMETERS=FIELD\n1e-10, 1e-6, , , , , , 1e-10\n\
+         *STATIC, DIRECT\n0.1, 1.\n*BOUNDARY\n{moved}\
+         *OUTPUT, FIELD\n*NODE OUTPUT\nU, RF\n*ELEMENT OUTPUT\nRBFOR, RBANG\n\
+         *OUTPUT, HISTORY\n*NODE OUTPUT, NSET=XMAX\nRF1\n*END STEP\n"
+    );
+    s
+}
+
+/// Surface elements `element` (SFM3D4, SFM3D4R with a `*SURFACE SECTION`; M3D4, M3D4R with a thin
+/// `*MEMBRANE SECTION` of the rubber) on an `m` × `m` grid in the plane Y = 0.5 (inside the
+/// host elements for odd n), embedded in BLOCK, with the `*REBAR LAYER` lines `layers`.
+fn embedded_grid(m: usize, element: &str, layers: &str) -> String {
+    let id = |i: usize, k: usize| 100_000 + i + (m + 1) * k;
+    let mut s = String::from("*NODE\n");
+    for k in 0..=m {
+        for i in 0..=m {
+            s += &format!(
+                "{}, {}, 0.5, {}\n",
+                id(i, k),
+                i as f64 / m as f64,
+                k as f64 / m as f64
+            );
+        }
+    }
+    s += &format!("*ELEMENT, TYPE={element}, ELSET=PLY\n");
+    for k in 0..m {
+        for i in 0..m {
+            s += &format!(
+                "{}, {}, {}, {}, {}\n",
+                100_000 + i + m * k,
+                id(i, k),
+                id(i + 1, k),
+                id(i + 1, k + 1),
+                id(i, k + 1)
+            );
+        }
+    }
+    s += if element.starts_with("M3D4") {
+        "*MEMBRANE SECTION, ELSET=PLY, MATERIAL=RUBBER\n0.01\n"
+    } else {
+        "*SURFACE SECTION, ELSET=PLY\n"
+    };
+    s += &format!("*REBAR LAYER\n{layers}*EMBEDDED ELEMENT, HOST ELSET=BLOCK\nPLY\n");
+    s
+}
+
+/// The Newton residual sequences of every increment of `JOB.msg`, each divided by the
+/// increment's force scale q (so that rates compare across decks).
+fn relative_residuals(msg: &str) -> Vec<Vec<f64>> {
+    msg.split(" STEP ")
+        .skip(1)
+        .map(|block| {
+            let q: f64 = block
+                .split("force scale q = ")
+                .nth(1)
+                .and_then(|r| r.split_whitespace().next()?.parse().ok())
+                .expect("force scale");
+            common::residuals(block).iter().map(|r| r / q).collect()
+        })
+        .collect()
+}
+
+/// The rows of the last `JOB.dat` block whose header starts with `header`: (element,
+/// point, value).
+fn last_dat_block(dat: &str, header: &str) -> Vec<(u32, u32, f64)> {
+    let block = dat.rsplit(header).next().expect("a block");
+    block
+        .lines()
+        .skip(1)
+        .skip_while(|l| l.trim().is_empty())
+        .take_while(|l| !l.trim().is_empty())
+        .map(|l| {
+            let f: Vec<&str> = l.split_whitespace().collect();
+            (
+                f[0].parse().unwrap(),
+                f[1].parse().unwrap(),
+                f[2].parse().unwrap(),
+            )
+        })
+        .collect()
+}
+
+/// Requirement: RBANG is computed where it is written (not by the force path): in a
+/// `*STATIC` step its `*EL PRINT` rows equal the ODB frame's to the printed digits, and in
+/// `*DYNAMIC, EXPLICIT` the frames' RBANG are the kinematic angle tan θ = (λ_y/λ_x) tan θ₀
+/// of the ±30° plies at each frame's displacements (a one-element cube pulled slowly
+/// deforms homogeneously), not the angle of some other increment.
+#[test]
+fn rbang_is_computed_at_the_frames_that_write_it() {
+    let theta0: f64 = 30.0;
+    let plies = format!(
+        "*REBAR, ELEMENT=CONTINUUM, MATERIAL=CORD, GEOMETRY=ISOPARAMETRIC, NAME=PLUS\nCUBE, 0.01, 0.1, {theta0}, 0.5, 2, 2\n\
+         *REBAR, ELEMENT=CONTINUUM, MATERIAL=CORD, GEOMETRY=ISOPARAMETRIC, NAME=MINUS\nCUBE, 0.01, 0.1, -{theta0}, 0.5, 2, 2\n"
+    );
+    let matrix = "*HYPERELASTIC, NEO HOOKE\n0.5, 0.02\n*DENSITY\n1e-3\n";
+    let statics = deck(matrix, &plies, 1e3, 1.2, true).replace(
+        "*EL PRINT, ELSET=CUBE\nRBFOR\n",
+        "*EL PRINT, ELSET=CUBE\nRBFOR, RBANG\n",
+    );
+    let (dir, result) = run_text("rbang_static", &statics);
+    let summary = result.unwrap_or_else(|f| panic!("{:#?}", f.diagnostics));
+    let odb = Odb::open(&summary.odb).unwrap();
+    let step = &odb.step_names().unwrap()[0];
+    let frames = odb.frames(step).unwrap().len();
+    let rbang = odb
+        .element_field(step, ElementVariable::RBANG, frames - 1)
+        .unwrap();
+    let dat = std::fs::read_to_string(dir.path().join("rbang_static.dat")).unwrap();
+    let printed = last_dat_block(&dat, " rebar angle (elem, rebar pnt.,rbang)");
+    assert_eq!(printed.len(), 8, "{dat}");
+    for (element, point, angle) in &printed {
+        assert_eq!(*element, 1);
+        let framed = rbang.values[*point as usize - 1];
+        assert!(
+            (angle - framed).abs() < 1e-6 * framed.abs(),
+            "{angle} vs {framed}"
+        );
+    }
+    assert!(printed[0].2 < theta0 - 1.0, "the plies closed: {printed:?}");
+    let (_dir, odb) = run(
+        "rbang_explicit",
+        &explicit_deck(&deck(matrix, &plies, 1e3, 1.2, true)),
+    );
+    let frames = odb.frames(step).unwrap().len();
+    assert!(frames > 5, "{frames} frames");
+    for frame in 1..frames {
+        let u = odb.nodal_field(step, NodalVariable::U, frame).unwrap();
+        let (lx, ly) = (1.0 + u[6][0], 1.0 + u[6][1]); // node 7 at (1, 1, 1)
+        let kinematic = ((ly / lx) * theta0.to_radians().tan()).atan().to_degrees();
+        let rbang = odb
+            .element_field(step, ElementVariable::RBANG, frame)
+            .unwrap();
+        for (k, a) in rbang.values.iter().enumerate() {
+            let sign = if k < 4 { 1.0 } else { -1.0 };
+            assert!(
+                (a - sign * kinematic).abs() < 1e-8,
+                "frame {frame}: {a} vs {kinematic}"
+            );
+        }
+    }
+}
+
+/// `*REBAR` lines on BLOCK at the given angles: layers in the mid-plane ξ₂ = 0 of every
+/// element (isoparametric direction 3, edge 1: the XZ plane), cords from X towards Z.
+fn continuum_plies(angles: &[f64]) -> String {
+    let mut s = String::from(
+        "*REBAR, ELEMENT=CONTINUUM, MATERIAL=CORD, GEOMETRY=ISOPARAMETRIC, NAME=PLY\n",
+    );
+    for a in angles {
+        s += &format!("BLOCK, 0.01, 0.1, {a}, 0.5, 1, 3\n");
+    }
+    s
+}
+
+/// Requirement (issue 7; Newton with angled plies of plain `*ELASTIC` cords): a 3³
+/// neo-Hooke C3D8 block with a 20° ply, a ±20° pair, and an embedded 20° layer (SFM3D4,
+/// SFM3D4R, and an M3D4 membrane with its rubber), stretched to 1.3 and sheared by 0.3 with
+/// NLGEOM in ten increments: in the asymptotic range (1e-10 < r_k/q < 1e-3) every
+/// correction satisfies r_{k+1}/q ≤ C (r_k/q)² with C < 20 (measured ≤ 7.7; a tangent off
+/// by a relative δ, or an elimination that lags, converges linearly, C ≈ δ q/r_k: δ = 1e-3
+/// gives C ≈ 1e3 at r_k/q = 1e-6, which every deck reaches). The first corrections of an
+/// increment are slower (order 0.6-1.6: the stiff ply must rotate, docs/rebar.md "Newton
+/// with angled cords") and are not judged. Also:
+/// SFM3D4R carries the same cords as SFM3D4 (one code path: the same reaction to the bit),
+/// and a layer on M3D4R is refused as not supported yet. Residuals printed from JOB.msg.
+#[test]
+fn newton_stays_quadratic_with_angled_linear_cords() {
+    let layer = |element: &str, angles: &[f64]| {
+        let lines: String = angles
+            .iter()
+            .enumerate()
+            .map(|(k, a)| format!("L{k}, 0.01, 0.1, 0., CORD, {a}\n"))
+            .collect();
+        embedded_grid(3, element, &lines)
+    };
+    let cases = [
+        ("20° ply, tension", continuum_plies(&[20.0]), "tension"),
+        ("20° ply, shear", continuum_plies(&[20.0]), "shear"),
+        (
+            "±20° pair, tension",
+            continuum_plies(&[20.0, -20.0]),
+            "tension",
+        ),
+        (
+            "embedded SFM3D4 20°, tension",
+            layer("SFM3D4", &[20.0]),
+            "tension",
+        ),
+        (
+            "embedded SFM3D4 20°, shear",
+            layer("SFM3D4", &[20.0]),
+            "shear",
+        ),
+        (
+            "embedded SFM3D4R 20°, tension",
+            layer("SFM3D4R", &[20.0]),
+            "tension",
+        ),
+        (
+            "embedded M3D4 20°, tension",
+            layer("M3D4", &[20.0]),
+            "tension",
+        ),
+    ];
+    let mut reactions = Vec::new();
+    for (k, (name, cords, load)) in cases.iter().enumerate() {
+        let job = format!("angled_{k}");
+        let (dir, result) = run_text(&job, &angled_block(3, cords, load));
+        let summary = common::ok(result);
+        let msg = std::fs::read_to_string(dir.path().join(format!("{job}.msg"))).unwrap();
+        let (mut worst, mut checked) = (0.0_f64, 0);
+        for residuals in relative_residuals(&msg) {
+            for w in residuals.windows(2) {
+                // The asymptotic range, past the first increment's round-off r₀ (its
+                // prescribed increment goes through the first solve), with r_{k+1} above
+                // the round-off floor (≈ 3e-13 q here).
+                if w[0] < 1e-3 && w[0] > 1e-10 && w[1] > 1e-11 {
+                    worst = worst.max(w[1] / (w[0] * w[0]));
+                    checked += 1;
+                }
+            }
+            let shown: Vec<String> = residuals.iter().map(|r| format!("{r:.2e}")).collect();
+            println!("{name}: r/q = {}", shown.join(" "));
+        }
+        println!("{name}: largest C = {worst:.3} over {checked} corrections");
+        assert!(checked >= 4, "{name}: too few corrections to judge: {msg}");
+        assert!(worst < 20.0, "{name}: not quadratic, C = {worst}: {msg}");
+        let odb = Odb::open(&summary.odb).unwrap();
+        reactions.push(last(&odb, "RF1@XMAX"));
+    }
+    // SFM3D4R runs the SFM3D4 cords; the cords carry load (not the rubber alone).
+    assert_eq!(reactions[3], reactions[5]);
+    let (_d, bare) = run_text("angled_bare", &angled_block(3, "", "tension"));
+    let bare = last(&Odb::open(&common::ok(bare).odb).unwrap(), "RF1@XMAX");
+    assert!(reactions[3] > 1.5 * bare, "{} vs {bare}", reactions[3]);
+    let (_d, refused) = run_text(
+        "angled_m3d4r",
+        &angled_block(3, &layer("M3D4R", &[20.0]), "tension"),
+    );
+    let messages = common::failed(refused);
+    assert!(
+        messages
+            .iter()
+            .any(|m| m.contains("not supported yet: *REBAR LAYER on M3D4R")),
+        "{messages:?}"
+    );
+}
