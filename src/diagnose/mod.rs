@@ -839,6 +839,7 @@ pub fn diagnose(job: &Job, progress: &(dyn Fn(&str) + Sync)) -> Result<Diagnosis
             remaining = Some(Remaining {
                 physics: w.physics.clone(),
                 heldout_nrmse: ws.heldout_nrmse,
+                systematic_nrmse: score::excess(ws.heldout_nrmse, w_noise.sigma),
                 noise: w_noise,
                 regions: located,
                 systematic,
@@ -1096,6 +1097,9 @@ pub struct Remaining {
     /// The single winner.
     pub physics: String,
     pub heldout_nrmse: f64,
+    /// The part of `heldout_nrmse` that is not noise, √max(H² − σ̂², 0) (the E(H) of
+    /// `score::decide`): how large the part left unexplained is, as a share of the range.
+    pub systematic_nrmse: f64,
     /// Noise level and whiteness of the winner's residual.
     pub noise: Noise,
     /// Where the winner's residual concentrates.
@@ -1112,7 +1116,17 @@ pub struct Remaining {
 /// The winner `first` paired with the candidate `second` (both singles already fitted):
 /// both augmentations, started from the winner's fitted values (base parameters and its
 /// own constants) with the second candidate's constants at the values of its own single
-/// fit, and every value fitted together from there.
+/// fit, fitted in two stages like a single (`evaluate`): the second candidate's constants
+/// alone with everything else held (stage 1, to 10⁻⁶), then every value together from that
+/// optimum (stage 2, to 1/N, [`candidate_tolerance`]).
+///
+/// Why two stages (session 15, HNBR, one thread, side by side): fitting all nine values at
+/// once from the joint start to 10⁻⁶ spent the whole budget of 15 (n + 1) evaluations
+/// (`hyperelastic-order+plasticity`: 49.7 s wall at a load of 7–10, held-out 4.45 %); the
+/// same at 1/N stopped on the way, worse than the winner alone (fit 2.33 %, held-out
+/// 6.63 %: the joint start is not an optimum, so a small relative reduction there does not
+/// mean little is left, the plateau of session 9); the two stages reach held-out 4.29 % in
+/// 15.1 s, and the case's CPU falls from 44.8 to 28.1 s (docs/diagnose.md, "Session 15").
 ///
 /// The second candidate's single-fit values, not its library start: the winner's refit
 /// of the base parameters may already carry part of what the second physics makes (HNBR:
@@ -1181,8 +1195,13 @@ fn evaluate_pair_from_fits(
     .and_then(|path| set_constants(&path, job, &new_specs, &starts).map(|()| path));
     let mut all = specs.to_vec();
     all.extend(new_specs);
+    // Two stages, as for a single (`evaluate`): the second candidate's constants alone
+    // from their single-fit values, everything else held at the winner's fit (to 10⁻⁶),
+    // then every value from that optimum (to 1/N).
+    let (second_specs, _) = constant_specs(&second.augmentation);
     let outcome = match start {
-        Ok(path) => run(&name, &path, &all, &labels, Stage::Start),
+        Ok(path) => run(&name, &path, &second_specs, &labels, Stage::Start)
+            .and_then(|(held, _, _)| run(&name, &held.deck, &all, &labels, Stage::Refine)),
         Err(e) => {
             h.status = Status::NotEvaluated(format!("the start deck cannot be written: {e}"));
             h.seconds = t.elapsed().as_secs_f64();
@@ -2052,20 +2071,29 @@ fn remaining_words(
             )
         })
         .collect();
-    let outcome = if parts.get(winner).is_some_and(|p| p.len() == 2) {
+    let pair_won = parts.get(winner).is_some_and(|p| p.len() == 2);
+    let outcome = if pair_won {
         "the pair above has clear evidence over it".to_string()
     } else if tried.is_empty() {
         "no other candidate lowered the held-out error to pair it with".to_string()
     } else {
         format!(
-            "paired with it (each started from both single fits), {} held out: none with clear evidence over {} alone, so that part of the residual stays unexplained",
+            "paired with it (each started from both single fits), {} held out: none with clear evidence over {} alone",
             tried.join(", "),
             r.physics
         )
     };
+    let lead = if pair_won {
+        format!("The residual of {} alone was still systematic", r.physics)
+    } else {
+        format!(
+            "A systematic part of the residual remains unexplained: about {} of the range is not noise in the residual of {}",
+            pct(r.systematic_nrmse),
+            r.physics
+        )
+    };
     format!(
-        " The residual of {} is still systematic (held-out NRMSE {} against the noise level {}, lag-one autocorrelation {:.2}{place}{split}); {outcome}.",
-        r.physics,
+        " {lead} (held-out NRMSE {} against the noise level {}, lag-one autocorrelation {:.2}{place}{split}); {outcome}.",
         pct(r.heldout_nrmse),
         pct(r.noise.sigma),
         r.noise.lag1

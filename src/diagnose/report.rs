@@ -167,6 +167,9 @@ pub fn to_markdown(d: &Diagnosis) -> String {
         }
         s.push('\n');
     }
+    if let Some(r) = d.remaining.as_ref().filter(|r| r.systematic) {
+        s.push_str(&remaining_markdown(r, d.winner.map(|w| &d.hypotheses[w])));
+    }
     if !d.region_metrics.is_empty() {
         s.push_str("Per located region (RMS of the normalised residual):\n\n| signal | where | before | after |\n|---|---|---|---|\n");
         for m in &d.region_metrics {
@@ -217,6 +220,66 @@ pub fn to_markdown(d: &Diagnosis) -> String {
         }
     }
     s.push_str(&format!("Diagnosed in {:.1} s.\n", d.seconds));
+    s
+}
+
+/// The section of report.md on what the single winner's residual still shows (written
+/// when it is systematic, `score::systematic_left`): how large, where, the hold-end split,
+/// and the pairs tried.
+fn remaining_markdown(r: &super::Remaining, chosen: Option<&Hypothesis>) -> String {
+    let pair_won = chosen.is_some_and(|h| h.physics != r.physics);
+    let mut s = format!(
+        "## What {} leaves unexplained\n\n{}: its held-out NRMSE is {} against the noise level {} (lag-one autocorrelation {:.3}, white below {:.3}), so about {} of the range is systematic.\n\n",
+        r.physics,
+        if pair_won {
+            "The residual of the single winner was still systematic"
+        } else {
+            "A systematic part of the residual remains that no candidate or pair removes with clear evidence"
+        },
+        pct(Some(r.heldout_nrmse)),
+        pct(Some(r.noise.sigma)),
+        r.noise.lag1,
+        r.noise.threshold,
+        pct(Some(r.systematic_nrmse))
+    );
+    if !r.regions.is_empty() {
+        s.push_str("| signal | where | t | share of residual energy | white share |\n|---|---|---|---|---|\n");
+        for g in &r.regions {
+            s.push_str(&format!(
+                "| {} | {} | {:.4} … {:.4} | {:.1} % | {:.1} % |\n",
+                g.signal,
+                g.place,
+                g.t_start,
+                g.t_end,
+                100.0 * g.share,
+                100.0 * g.expected
+            ));
+        }
+        s.push('\n');
+    }
+    if let Some(a) = r
+        .signature
+        .direction_of_approach
+        .as_ref()
+        .filter(|a| !a.pairs.is_empty())
+    {
+        s.push_str(&format!(
+            "At the ends of the holds the recording is {} of the range higher when a level is reached by loading than by unloading; the {} fit makes it {} ({} pairs of holds, {:.1} standard errors, {}).\n\n",
+            pct(Some(a.recorded_split)),
+            r.physics,
+            pct(Some(a.simulated_split)),
+            a.pairs.len(),
+            a.significance,
+            if a.found { "found by the detector" } else { "below the detector's threshold" }
+        ));
+    }
+    if !r.pairs.is_empty() {
+        s.push_str(&format!(
+            "Pairs tried with {} (table below): {}.\n\n",
+            r.physics,
+            r.pairs.join(", ")
+        ));
+    }
     s
 }
 

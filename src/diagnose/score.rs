@@ -86,7 +86,8 @@ pub enum Decision {
     },
 }
 
-fn excess(h: f64, sigma: f64) -> f64 {
+/// E(H) = √max(H² − σ², 0): the part of a held-out NRMSE H that is not noise of level σ.
+pub fn excess(h: f64, sigma: f64) -> f64 {
     (h * h - sigma * sigma).max(0.0).sqrt()
 }
 

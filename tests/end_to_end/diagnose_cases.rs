@@ -39,6 +39,33 @@ struct Expect {
     /// An `unexplained` case: the facts its residual's signature must show.
     #[serde(default)]
     signature: Option<ExpectSignature>,
+    /// A case whose verdict explains only part of a systematic residual (HNBR): the
+    /// report must say so (report.json `remaining.systematic`, the explanation and
+    /// report.md in words, with the size of the part left).
+    #[serde(default)]
+    remaining_systematic: bool,
+}
+
+/// What the report says about the residual the verdict leaves (`remaining`), or what is
+/// missing.
+fn check_remaining(json: &serde_json::Value, markdown: &str) -> Result<(), String> {
+    let r = &json["remaining"];
+    let systematic = r["systematic_nrmse"].as_f64().unwrap_or(f64::NAN);
+    let heldout = r["heldout_nrmse"].as_f64().unwrap_or(f64::NAN);
+    let explanation = json["verdict"]["explanation"].as_str().unwrap_or("");
+    if r["systematic"] != serde_json::Value::Bool(true)
+        || !(systematic > 0.0 && systematic <= heldout)
+        || r["regions"].as_array().is_none_or(Vec::is_empty)
+    {
+        return Err(format!("report.json remaining does not describe it: {r}"));
+    }
+    if !explanation.contains("remains unexplained") {
+        return Err(format!("the explanation does not say it: {explanation}"));
+    }
+    if !markdown.contains("leaves unexplained") {
+        return Err("report.md has no section on what remains".into());
+    }
+    Ok(())
 }
 
 /// What `verdict.signature` of an `unexplained` case must say (report.json).
@@ -172,6 +199,10 @@ fn run_case(folder: &Path) -> Result<String, String> {
     }
     if case.expect.heldout_drop > 0.0 && (drop.is_nan() || drop < case.expect.heldout_drop) {
         return Err(summary);
+    }
+    if case.expect.remaining_systematic {
+        let markdown = std::fs::read_to_string(out.path().join("report.md")).unwrap_or_default();
+        check_remaining(&json, &markdown).map_err(|e| format!("{summary}: {e}"))?;
     }
     if let Some(expect) = &case.expect.signature {
         check_signature(expect, &json["verdict"]["signature"])
