@@ -44,7 +44,7 @@ use super::{
 };
 use crate::material::kinematics::{volumetric_tangent, VOIGT};
 use crate::material::{Material, MaterialInput, MaterialResponse, Outcome};
-use nalgebra::{Matrix3, Matrix6, SymmetricEigen, Vector3, Vector6};
+use nalgebra::{Matrix3, Matrix6, Vector3, Vector6};
 
 /// How the volumetric response is integrated.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -250,13 +250,7 @@ pub(super) fn small_strain_stretch(h: &Matrix3<f64>) -> Matrix3<f64> {
 }
 
 pub(crate) fn symmetric_function(a: &Matrix3<f64>, f: impl Fn(f64) -> f64) -> Matrix3<f64> {
-    let eigen = SymmetricEigen::new(*a);
-    let mut out = Matrix3::zeros();
-    for k in 0..3 {
-        let v = eigen.eigenvectors.column(k);
-        out += v * v.transpose() * f(eigen.eigenvalues[k]);
-    }
-    out
+    crate::material::eigen3::symmetric_eigen3(a).function(f)
 }
 
 /// The cofactor cof F = det F · F⁻ᵀ (defined for any F; ∂ det F/∂F = cof F).

@@ -20,7 +20,7 @@ pub const RELATIVE_STEP: f64 = 1e-3;
 /// FD step: `RELATIVE_STEP` times the smallest eigenvalue of C, so that strongly stretched
 /// states (one small principal stretch) are not perturbed by a large fraction.
 fn step_for(c: &Matrix3<f64>) -> f64 {
-    RELATIVE_STEP * c.symmetric_eigenvalues().min()
+    RELATIVE_STEP * super::eigen3::symmetric_eigen3(c).eigenvalues.min()
 }
 
 /// Evaluate a stateless material at F (state slices empty).

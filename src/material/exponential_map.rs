@@ -6,7 +6,7 @@
 //! multiplicative plasticity that preserve the classical return mapping schemes of the
 //! infinitesimal theory"; Reese and Govindjee, IJSS 35, 1998).
 
-use nalgebra::{Matrix3, SymmetricEigen, Vector3};
+use nalgebra::{Matrix3, Vector3};
 
 use super::hyperelastic::Hyperelastic;
 
@@ -27,7 +27,7 @@ impl Frame {
     pub fn of(f: &Matrix3<f64>, c_inelastic: &Matrix3<f64>) -> Option<Frame> {
         let c_inv = c_inelastic.try_inverse()?;
         let be = f * c_inv * f.transpose();
-        let eigen = SymmetricEigen::new(0.5 * (be + be.transpose()));
+        let eigen = super::eigen3::symmetric_eigen3(&(0.5 * (be + be.transpose())));
         if eigen.eigenvalues.iter().any(|&l| l.is_nan() || l <= 0.0) {
             return None;
         }

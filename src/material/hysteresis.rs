@@ -444,11 +444,16 @@ impl Material for BergstromBoyce {
         }
         #[cfg(target_arch = "x86_64")]
         {
-            if std::arch::is_x86_feature_detected!("avx2")
-                && std::arch::is_x86_feature_detected!("fma")
-            {
-                // SAFETY: the features were just detected.
-                return Some(unsafe { self.network_b_avx2(&coefficients, batch, state, dt) });
+            use super::instruction_set::{kernels, InstructionSet};
+            // SAFETY: `kernels` returns only sets the CPU was detected to have.
+            match kernels() {
+                InstructionSet::Avx512 => {
+                    return Some(unsafe { self.network_b_avx512(&coefficients, batch, state, dt) })
+                }
+                InstructionSet::Avx2Fma => {
+                    return Some(unsafe { self.network_b_avx2(&coefficients, batch, state, dt) })
+                }
+                InstructionSet::Baseline => {}
             }
         }
         Some(self.network_b_batch(&coefficients, batch, state, dt))
@@ -479,6 +484,22 @@ impl BergstromBoyce {
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2,fma")]
     unsafe fn network_b_avx2(
+        &self,
+        coefficients: &[f64; 6],
+        batch: &mut KirchhoffBatch,
+        state: &mut StateBatch,
+        dt: f64,
+    ) -> Result<(), PointFailure> {
+        self.network_b_batch(coefficients, batch, state, dt)
+    }
+
+    /// [`Self::network_b_batch`] compiled for AVX-512.
+    ///
+    /// # Safety
+    /// The CPU must support AVX-512 F, VL, DQ, BW, AVX2 and FMA.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx512f,avx512vl,avx512dq,avx512bw,avx2,fma")]
+    unsafe fn network_b_avx512(
         &self,
         coefficients: &[f64; 6],
         batch: &mut KirchhoffBatch,

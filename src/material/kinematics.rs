@@ -1,7 +1,7 @@
 //! Tensor helpers shared by the constitutive laws: Voigt conversion (Abaqus order 11, 22,
 //! 33, 12, 13, 23) and the volumetric tangent.
 
-use nalgebra::{Matrix3, Matrix6, SymmetricEigen};
+use nalgebra::{Matrix3, Matrix6};
 
 /// Voigt index pairs in Abaqus order.
 pub const VOIGT: [(usize, usize); 6] = [(0, 0), (1, 1), (2, 2), (0, 1), (0, 2), (1, 2)];
@@ -63,7 +63,7 @@ pub fn volumetric_tangent(c: &Matrix3<f64>, j: f64, du: f64, d2u: f64) -> Matrix
 
 /// U = √C (None unless C is positive definite).
 pub fn stretch_tensor(c: &Matrix3<f64>) -> Option<Matrix3<f64>> {
-    let eigen = SymmetricEigen::new(*c);
+    let eigen = super::eigen3::symmetric_eigen3(c);
     if eigen.eigenvalues.iter().any(|&l| l.is_nan() || l <= 0.0) {
         return None;
     }

@@ -249,11 +249,13 @@ pub trait Material: Send + Sync + std::fmt::Debug {
 pub mod batch;
 pub mod check;
 pub mod cord;
+pub mod eigen3;
 pub mod exponential_map;
 pub mod fit;
 pub mod homogeneous;
 pub mod hyperelastic;
 pub mod hysteresis;
+pub mod instruction_set;
 pub mod kinematics;
 pub mod lanes;
 pub mod mullins;

@@ -26,7 +26,7 @@
 //! eigenvectors of a repeated eigenvalue may then be any orthonormal basis. Tested at F = I,
 //! equibiaxial and nearly equibiaxial states.
 
-use nalgebra::{Matrix3, Matrix6, SymmetricEigen};
+use nalgebra::{Matrix3, Matrix6};
 
 use super::{
     voigt_vector, Hyperelastic, IsochoricResponse, VolumetricPotential, VolumetricResponse,
@@ -124,7 +124,7 @@ impl Hyperelastic for Ogden {
     }
 
     fn isochoric(&self, c: &Matrix3<f64>, with_tangent: bool) -> IsochoricResponse {
-        let eigen = SymmetricEigen::new(*c);
+        let eigen = crate::material::eigen3::symmetric_eigen3(c);
         let cv = [
             eigen.eigenvalues[0],
             eigen.eigenvalues[1],

@@ -13,6 +13,8 @@
 use nalgebra::{Matrix3, Vector3};
 
 use crate::material::batch::{KirchhoffBatch, BATCH_POINTS};
+#[cfg(target_arch = "x86_64")]
+use crate::material::instruction_set::{self, InstructionSet};
 use crate::material::kinematics;
 
 use super::{
@@ -147,16 +149,14 @@ impl Hyperelastic for ReducedPolynomial {
     }
 
     /// [`Self::isochoric_kirchhoff`] over the lanes of a batch ([`Self::kirchhoff_lanes`]),
-    /// in AVX2 when the CPU has it.
+    /// in the instruction set of [`instruction_set::kernels`].
     fn isochoric_kirchhoff_batch(&self, batch: &mut KirchhoffBatch) -> bool {
         #[cfg(target_arch = "x86_64")]
-        {
-            if std::arch::is_x86_feature_detected!("avx2")
-                && std::arch::is_x86_feature_detected!("fma")
-            {
-                // SAFETY: the features were just detected.
-                return unsafe { self.kirchhoff_lanes_avx2(batch) };
-            }
+        match instruction_set::kernels() {
+            // SAFETY: `kernels` returns only sets the CPU was detected to have.
+            InstructionSet::Avx512 => return unsafe { self.kirchhoff_lanes_avx512(batch) },
+            InstructionSet::Avx2Fma => return unsafe { self.kirchhoff_lanes_avx2(batch) },
+            InstructionSet::Baseline => {}
         }
         self.kirchhoff_lanes(batch)
     }
@@ -259,6 +259,16 @@ impl ReducedPolynomial {
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2,fma")]
     unsafe fn kirchhoff_lanes_avx2(&self, batch: &mut KirchhoffBatch) -> bool {
+        self.kirchhoff_lanes(batch)
+    }
+
+    /// [`Self::kirchhoff_lanes`] compiled for AVX-512.
+    ///
+    /// # Safety
+    /// The CPU must support AVX-512 F, VL, DQ, BW, AVX2 and FMA.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx512f,avx512vl,avx512dq,avx512bw,avx2,fma")]
+    unsafe fn kirchhoff_lanes_avx512(&self, batch: &mut KirchhoffBatch) -> bool {
         self.kirchhoff_lanes(batch)
     }
 }

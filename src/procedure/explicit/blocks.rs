@@ -38,6 +38,8 @@ use super::forces::{
 use crate::analysis::system::System;
 use crate::element::ElementError;
 use crate::material::batch::{KirchhoffBatch, PointFailure, StateBatch, BATCH_POINTS};
+#[cfg(target_arch = "x86_64")]
+use crate::material::instruction_set::{self, InstructionSet};
 use crate::material::Material;
 use nalgebra::Matrix3;
 
@@ -717,7 +719,23 @@ unsafe fn block_chunk_avx2(
     block_chunk_generic(reduced, mean, materials, evaluation, force)
 }
 
-/// The batched kernel in the best instruction set the CPU has.
+/// [`block_chunk_generic`] compiled for AVX-512: a lane array of 8 f64 is one zmm register.
+///
+/// # Safety
+/// The CPU must support AVX-512 F, VL, DQ, BW, AVX2 and FMA (checked by the caller).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f,avx512vl,avx512dq,avx512bw,avx2,fma")]
+unsafe fn block_chunk_avx512(
+    reduced: &mut [ReducedBlock],
+    mean: &mut [MeanBlock],
+    materials: &[Box<dyn Material>],
+    evaluation: &Evaluation<'_>,
+    force: &mut [f64],
+) -> Result<ForceSummary, ForceFailure> {
+    block_chunk_generic(reduced, mean, materials, evaluation, force)
+}
+
+/// The batched kernel in the instruction set of [`instruction_set::kernels`].
 pub fn block_chunk(
     reduced: &mut [ReducedBlock],
     mean: &mut [MeanBlock],
@@ -726,12 +744,15 @@ pub fn block_chunk(
     force: &mut [f64],
 ) -> Result<ForceSummary, ForceFailure> {
     #[cfg(target_arch = "x86_64")]
-    {
-        if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma")
-        {
-            // SAFETY: the features were just detected.
-            return unsafe { block_chunk_avx2(reduced, mean, materials, evaluation, force) };
+    match instruction_set::kernels() {
+        // SAFETY: `kernels` returns only sets the CPU was detected to have.
+        InstructionSet::Avx512 => {
+            return unsafe { block_chunk_avx512(reduced, mean, materials, evaluation, force) }
         }
+        InstructionSet::Avx2Fma => {
+            return unsafe { block_chunk_avx2(reduced, mean, materials, evaluation, force) }
+        }
+        InstructionSet::Baseline => {}
     }
     block_chunk_generic(reduced, mean, materials, evaluation, force)
 }

@@ -50,6 +50,8 @@ use crate::element::{
     quadrature, ElementError, ElementInput, ElementOutput, Kinematics, PointResult,
     MAX_ELEMENT_NODES,
 };
+#[cfg(target_arch = "x86_64")]
+use crate::material::instruction_set::{self, InstructionSet};
 use crate::material::{Material, MaterialInput, MaterialResponse, Outcome, TangentRequest};
 use crate::model::element_type::ElementType;
 use crate::model::faces;
@@ -583,8 +585,24 @@ unsafe fn element_chunk_avx2(
     element_chunk_generic(reduced, mean, materials, evaluation, force)
 }
 
-/// The fast element loops, in the best instruction set the CPU has (the build targets
-/// baseline x86-64: SSE2 without FMA).
+/// [`element_chunk_generic`] compiled for AVX-512.
+///
+/// # Safety
+/// The CPU must support AVX-512 F, VL, DQ, BW, AVX2 and FMA (checked by the caller).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f,avx512vl,avx512dq,avx512bw,avx2,fma")]
+unsafe fn element_chunk_avx512(
+    reduced: &mut [ReducedElement],
+    mean: &mut [MeanElement],
+    materials: &[Box<dyn Material>],
+    evaluation: &Evaluation<'_>,
+    force: &mut [f64],
+) -> Result<ForceSummary, ForceFailure> {
+    element_chunk_generic(reduced, mean, materials, evaluation, force)
+}
+
+/// The fast element loops, in the instruction set of [`instruction_set::kernels`] (the build
+/// targets baseline x86-64: SSE2 without FMA).
 fn element_chunk(
     reduced: &mut [ReducedElement],
     mean: &mut [MeanElement],
@@ -593,12 +611,15 @@ fn element_chunk(
     force: &mut [f64],
 ) -> Result<ForceSummary, ForceFailure> {
     #[cfg(target_arch = "x86_64")]
-    {
-        if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma")
-        {
-            // SAFETY: the features were just detected.
-            return unsafe { element_chunk_avx2(reduced, mean, materials, evaluation, force) };
+    match instruction_set::kernels() {
+        // SAFETY: `kernels` returns only sets the CPU was detected to have.
+        InstructionSet::Avx512 => {
+            return unsafe { element_chunk_avx512(reduced, mean, materials, evaluation, force) }
         }
+        InstructionSet::Avx2Fma => {
+            return unsafe { element_chunk_avx2(reduced, mean, materials, evaluation, force) }
+        }
+        InstructionSet::Baseline => {}
     }
     element_chunk_generic(reduced, mean, materials, evaluation, force)
 }
