@@ -30,6 +30,7 @@
     reason = "index loops mirror the index notation of the formulas above"
 )]
 
+pub mod faceted;
 pub mod law;
 pub mod rigid;
 
