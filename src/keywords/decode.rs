@@ -184,6 +184,32 @@ impl<'a> Decoder<'a> {
         parse_i64(&v.text)
     }
 
+    /// An integer parameter that must be at least `min`: a smaller value is an error at the
+    /// value (`name` as the deck spells the key, `help` what to write instead).
+    pub fn param_int_at_least(
+        &mut self,
+        b: &Block,
+        key: &str,
+        min: i64,
+        name: &str,
+        help: &str,
+    ) -> Option<i64> {
+        let n = self.param_int(b, key)?;
+        if n < min {
+            let span = b.value(key).map(|v| v.span)?;
+            self.emit(
+                Diagnostic::error(
+                    "tread::deck::bad_value",
+                    format!("{name} must be a whole number, at least {min} (found {n})"),
+                )
+                .with_label(span, "here")
+                .with_help(help),
+            );
+            return Some(min);
+        }
+        Some(n)
+    }
+
     /// A choice parameter's key (`TYPE=C3D8R` → `C3D8R`).
     pub fn param_choice(&self, b: &Block, key: &str) -> Option<String> {
         b.value(key).map(|v| v.value_key())

@@ -314,12 +314,39 @@ fn selection(b: &Block) -> VariableSelection {
     }
 }
 
+/// The output frequency parameters, checked as Abaqus checks them: FREQUENCY = 0 turns the
+/// request off; NUMBER INTERVAL and TIME INTERVAL must be positive. A bad value is an error
+/// at the value, not a silent "every increment".
 fn frequency(b: &Block, cx: &mut Decoder<'_>) -> OutputFrequency {
-    if let Some(n) = cx.param_int(b, "FREQUENCY") {
+    if let Some(n) = cx.param_int_at_least(
+        b,
+        "FREQUENCY",
+        0,
+        "FREQUENCY",
+        "write FREQUENCY=n to write every n-th increment, FREQUENCY=0 for no output",
+    ) {
         OutputFrequency::EveryIncrements(n)
-    } else if let Some(n) = cx.param_int(b, "NUMBERINTERVAL") {
+    } else if let Some(n) = cx.param_int_at_least(
+        b,
+        "NUMBERINTERVAL",
+        1,
+        "NUMBER INTERVAL",
+        "write NUMBER INTERVAL=n for n evenly spaced outputs in the step",
+    ) {
         OutputFrequency::Intervals(n)
     } else if let Some(t) = cx.param_real(b, "TIMEINTERVAL") {
+        if t <= 0.0 {
+            if let Some(v) = b.value("TIMEINTERVAL") {
+                cx.emit(
+                    Diagnostic::error(
+                        "tread::deck::bad_value",
+                        format!("TIME INTERVAL must be a positive time (found {t})"),
+                    )
+                    .with_label(v.span, "here")
+                    .with_help("write TIME INTERVAL=dt (in step time) for an output every dt"),
+                );
+            }
+        }
         OutputFrequency::TimeInterval(t)
     } else {
         OutputFrequency::Default
@@ -559,6 +586,27 @@ mod tests {
         assert_eq!(o[0].groups[0].set, Some(0));
         assert_eq!(o[0].groups[1].variables.len(), 3);
         assert_eq!(o[1].groups[0].scope, OutputScope::Energy);
+    }
+
+    #[test]
+    fn output_frequencies_outside_their_range_are_refused() {
+        for request in [
+            "*OUTPUT, FIELD, NUMBER INTERVAL=0\n*NODE OUTPUT\nU\n",
+            "*OUTPUT, FIELD, NUMBER INTERVAL=-3\n*NODE OUTPUT\nU\n",
+            "*OUTPUT, HISTORY, TIME INTERVAL=0.\n*ENERGY OUTPUT\nALLKE\n",
+            "*OUTPUT, HISTORY, TIME INTERVAL=-0.1\n*ENERGY OUTPUT\nALLKE\n",
+            "*NODE PRINT, NSET=NALL, FREQUENCY=-1\nU\n",
+        ] {
+            let (_, codes) = load(request);
+            assert_eq!(codes, ["tread::deck::bad_value"], "{request}");
+        }
+        // FREQUENCY=0 is Abaqus's way to switch a request off.
+        let (m, codes) = load("*OUTPUT, FIELD, FREQUENCY=0\n*NODE OUTPUT\nU\n");
+        assert!(codes.is_empty(), "{codes:?}");
+        assert_eq!(
+            m.history.steps[0].outputs[0].frequency,
+            OutputFrequency::EveryIncrements(0)
+        );
     }
 
     #[test]

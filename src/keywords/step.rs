@@ -684,8 +684,20 @@ fn mass_scaling(b: &Block, cx: &mut Decoder<'_>, variable: bool) -> MassScaling 
         target_increment: cx.param_real(b, "DT"),
         kind: scaling_type(b),
         elset,
-        frequency: cx.param_int(b, "FREQUENCY"),
-        number_interval: cx.param_int(b, "NUMBERINTERVAL"),
+        frequency: cx.param_int_at_least(
+            b,
+            "FREQUENCY",
+            1,
+            "FREQUENCY",
+            "write FREQUENCY=n to rescale every n-th increment",
+        ),
+        number_interval: cx.param_int_at_least(
+            b,
+            "NUMBERINTERVAL",
+            1,
+            "NUMBER INTERVAL",
+            "write NUMBER INTERVAL=n to rescale at n evenly spaced times",
+        ),
         origin: b.span,
     }
 }
