@@ -35,6 +35,11 @@ pub struct Signal {
     pub residual: Vec<f64>,
     /// The drive (a displacement column), if the recording has one.
     pub drive: Option<Vec<f64>>,
+    /// The simulation's own output times (its increments), from which the residual is
+    /// interpolated linearly at the recorded times; empty when not known. A recorded
+    /// sample whose next simulated time lies beyond the end of a hold is interpolated
+    /// towards the next ramp, not read in the hold (`signature::approach_split`).
+    pub simulated_time: Vec<f64>,
 }
 
 /// The kinds of split.
@@ -66,6 +71,10 @@ pub struct Region {
     /// Samples of the region (not for bands).
     #[serde(skip)]
     pub mask: Vec<bool>,
+    /// A band's frequency limits (Hz, lower exclusive, upper inclusive): a band has no
+    /// samples of its own, its RMS is [`band_rms`].
+    #[serde(skip)]
+    pub band: Option<(f64, f64)>,
 }
 
 impl Region {
@@ -200,6 +209,7 @@ pub fn split(signal: &Signal) -> Vec<Region> {
             share,
             expected,
             mask,
+            band: None,
         })
     };
     // Time windows.
@@ -440,9 +450,36 @@ fn bands(signal: &Signal, f0: f64) -> Vec<Region> {
                 share: bins.iter().map(|&k| power[k]).sum::<f64>() / total,
                 expected: bins.len() as f64 / power.len() as f64,
                 mask: Vec::new(),
+                band: Some((*a, *b)),
             })
         })
         .collect()
+}
+
+/// The RMS of the part of `signal`'s residual whose frequency lies in (lo, hi] (Hz), on
+/// the grid of [`residual_spectrum`]. Parseval's theorem for the DFT,
+/// Σ_j x_j² = (1/n) Σ_{k=0}^{n−1} |X_k|², with each one-sided bin k < n/2 standing for
+/// the pair k, n − k (the Nyquist bin k = n/2 for itself): the band's mean square is
+/// (1/n²) Σ_{k in band} w_k |X_k|², w_k = 2 (1 at Nyquist). The mean is removed
+/// (bin 0 is in no band).
+pub fn band_rms(signal: &Signal, lo: f64, hi: f64) -> f64 {
+    let Some(ResidualSpectrum { power, t0, t1, n }) = residual_spectrum(signal, 8) else {
+        return 0.0;
+    };
+    let df = 1.0 / (t1 - t0);
+    let sum: f64 = power
+        .iter()
+        .enumerate()
+        .filter(|(j, _)| {
+            let f = (j + 1) as f64 * df;
+            f > lo && f <= hi
+        })
+        .map(|(j, p)| if 2 * (j + 1) == n { *p } else { 2.0 * p })
+        .sum();
+    if sum <= 0.0 {
+        return 0.0;
+    }
+    sum.sqrt() / n as f64
 }
 
 /// |X_k|² for k = 1 … ⌊n/2⌋ of the mean-removed signal (plain DFT: n ≤ 4096).
@@ -518,6 +555,7 @@ mod tests {
             drive: Some(drive),
             time,
             residual,
+            simulated_time: Vec::new(),
         }
     }
 
@@ -600,6 +638,40 @@ mod tests {
             .find(|r| r.place.starts_with("amplitude 75"))
             .unwrap();
         assert!(top.share > 0.6, "{top:?}");
+    }
+
+    /// Requirement: a band's RMS is the RMS of the residual's part in that band
+    /// (Parseval): a residual of a 1 Hz sine of amplitude 0.03 (RMS 0.0212) and a 20 Hz
+    /// sine of amplitude 0.01 (RMS 0.00707) gives each band its own sine's RMS within
+    /// 2 %, the bands' mean squares add up to the residual's, and a band with no power
+    /// has RMS 0 (not −0).
+    #[test]
+    fn band_rms_is_the_rms_of_the_band_part() {
+        let n = 1000;
+        let r: Vec<f64> = (0..n)
+            .map(|i| {
+                let t = i as f64 * 0.01;
+                0.03 * (std::f64::consts::TAU * t).sin()
+                    + 0.01 * (std::f64::consts::TAU * 20.0 * t).sin()
+            })
+            .collect();
+        let signal = sine_signal(r.clone());
+        let low = band_rms(&signal, 0.0, 1.5);
+        let high = band_rms(&signal, 10.0, f64::INFINITY);
+        let middle = band_rms(&signal, 1.5, 10.0);
+        let want_low = 0.03 / 2f64.sqrt();
+        let want_high = 0.01 / 2f64.sqrt();
+        assert!((low / want_low - 1.0).abs() < 0.02, "{low} vs {want_low}");
+        assert!(
+            (high / want_high - 1.0).abs() < 0.02,
+            "{high} vs {want_high}"
+        );
+        let mean = r.iter().sum::<f64>() / n as f64;
+        let ms = r.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / n as f64;
+        let bands = low * low + middle * middle + high * high;
+        assert!((bands / ms - 1.0).abs() < 0.02, "{bands} vs {ms}");
+        let quiet = band_rms(&sine_signal(vec![0.0; n]), 0.0, 1.5);
+        assert!(quiet == 0.0 && quiet.is_sign_positive(), "{quiet}");
     }
 
     /// Requirement: the periodogram of a sine puts its power in the sine's bin.

@@ -701,21 +701,37 @@ pub fn diagnose(job: &Job, progress: &(dyn Fn(&str) + Sync)) -> Result<Diagnosis
     // the independent fits in parallel (each fit's cases and Jacobian columns are
     // parallel too; rayon shares the threads).
     use rayon::prelude::*;
+    // A candidate with several forms (`Candidate::alternatives`) has one offer per form;
+    // each form is fitted under its own work name (`hyperelastic-order.2`, ...).
     let offers: Vec<_> = candidates::all()
         .into_iter()
-        .map(|c| {
-            let augmentation = match c.augment(&target, &evidence) {
-                Offer::Augment(a) => Ok(vec![a]),
-                Offer::NotApplicable(r) => Err(Status::NotApplicable(r)),
-                Offer::NotImplemented(r) => Err(Status::NotEvaluated(r)),
-            };
-            (c.name(), c.signature(), augmentation)
+        .flat_map(|c| {
+            let forms = c.alternatives(&target, &evidence);
+            let (name, signature) = (c.name(), c.signature());
+            forms.into_iter().enumerate().map(move |(k, offer)| {
+                let augmentation = match offer {
+                    Offer::Augment(a) => Ok(vec![a]),
+                    Offer::NotApplicable(r) => Err(Status::NotApplicable(r)),
+                    Offer::NotImplemented(r) => Err(Status::NotEvaluated(r)),
+                };
+                (name, signature, k, augmentation)
+            })
         })
         .collect();
-    let mut hypotheses: Vec<Hypothesis> = offers
+    let fitted: Vec<(usize, Hypothesis)> = offers
         .into_par_iter()
-        .map(|(name, signature, augmentation)| hypothesis(name, signature, augmentation))
+        .map(|(name, signature, k, augmentation)| {
+            let work_name = if k == 0 {
+                name.to_string()
+            } else {
+                format!("{name}.{}", k + 1)
+            };
+            let mut h = hypothesis(&work_name, signature, augmentation);
+            h.physics = name.to_string();
+            (k, h)
+        })
         .collect();
+    let mut hypotheses = best_forms(fitted);
     let scores: Vec<Option<Score>> = hypotheses.iter().map(|h| h.score.clone()).collect();
     // The singles each combination is made of (empty for a single).
     let mut parts: Vec<Vec<usize>> = vec![Vec::new(); hypotheses.len()];
@@ -893,8 +909,8 @@ pub fn diagnose(job: &Job, progress: &(dyn Fn(&str) + Sync)) -> Result<Diagnosis
             Some(RegionMetrics {
                 signal: r.signal.clone(),
                 place: r.place.clone(),
-                before_nrmse: masked_rms(&before[k].residual, &r.mask),
-                after_nrmse: masked_rms(&after[k].residual, &r.mask),
+                before_nrmse: region_rms(&before[k], r),
+                after_nrmse: region_rms(&after[k], r),
             })
         })
         .collect();
@@ -1068,6 +1084,63 @@ fn evaluate(
     }
     h.seconds = t.elapsed().as_secs_f64();
     h
+}
+
+/// One hypothesis per candidate from the fits of its forms (in registry order, each
+/// candidate's forms consecutive, form 0 first): the evaluated form with the lowest BIC on
+/// the fit data (the held-out recordings play no part in the choice), else the first
+/// form's status. When several forms were evaluated, the summary of the kept one lists
+/// every form's fit, held-out NRMSE and BIC.
+fn best_forms(fitted: Vec<(usize, Hypothesis)>) -> Vec<Hypothesis> {
+    let mut groups: Vec<Vec<Hypothesis>> = Vec::new();
+    for (k, h) in fitted {
+        match groups.last_mut() {
+            Some(g) if k > 0 => g.push(h),
+            _ => groups.push(vec![h]),
+        }
+    }
+    groups
+        .into_iter()
+        .map(|mut forms| {
+            let bic = |h: &Hypothesis| h.score.as_ref().map_or(f64::INFINITY, |s| s.bic);
+            let best = (0..forms.len())
+                .min_by(|&a, &b| {
+                    bic(&forms[a])
+                        .partial_cmp(&bic(&forms[b]))
+                        .unwrap_or(std::cmp::Ordering::Equal)
+                })
+                .filter(|&i| forms[i].score.is_some())
+                .unwrap_or(0);
+            let evaluated = forms.iter().filter(|h| h.score.is_some()).count();
+            let compared = if evaluated > 1 {
+                let rows: Vec<String> = forms
+                    .iter()
+                    .map(|h| match &h.score {
+                        Some(s) => format!(
+                            "{}: fit {:.2} %, held out {:.2} %, BIC {:.1}",
+                            h.summary,
+                            100.0 * s.fit_nrmse,
+                            100.0 * s.heldout_nrmse,
+                            s.bic
+                        ),
+                        None => format!("{}: {}", h.summary, report::status_text(&h.status)),
+                    })
+                    .collect();
+                format!(
+                    " (the form with the lowest BIC of {}: {})",
+                    forms.len(),
+                    rows.join("; ")
+                )
+            } else {
+                String::new()
+            };
+            let seconds: f64 = forms.iter().map(|h| h.seconds).sum();
+            let mut h = forms.swap_remove(best);
+            h.summary.push_str(&compared);
+            h.seconds = seconds;
+            h
+        })
+        .collect()
 }
 
 /// The fit specifications of the new constants of `augs` (bounds and log scale as the
@@ -1730,10 +1803,20 @@ fn signals(
                 recorded: col.values.clone(),
                 residual,
                 drive: drive.clone(),
+                simulated_time: c.time.clone(),
             });
         }
     }
     out
+}
+
+/// The RMS of a signal's residual in a located region: over its samples, or for a
+/// frequency band the RMS of the residual's part in that band.
+fn region_rms(signal: &Signal, region: &Region) -> f64 {
+    match region.band {
+        Some((lo, hi)) => locate::band_rms(signal, lo, hi),
+        None => masked_rms(&signal.residual, &region.mask),
+    }
 }
 
 fn masked_rms(r: &[f64], mask: &[bool]) -> f64 {
@@ -1743,7 +1826,11 @@ fn masked_rms(r: &[f64], mask: &[bool]) -> f64 {
         .filter(|(v, m)| **m && v.is_finite())
         .map(|(v, _)| v * v)
         .collect();
-    (v.iter().sum::<f64>() / v.len().max(1) as f64).sqrt()
+    if v.is_empty() {
+        // An empty sum of floats is −0.0: no samples, no residual.
+        return 0.0;
+    }
+    (v.iter().sum::<f64>() / v.len() as f64).sqrt()
 }
 
 /// Scales for start values: period, holds, loop ratio, stress and strain.
@@ -1960,8 +2047,8 @@ fn verdict(
                 physics: h.physics.clone(),
                 confidence: *confidence,
                 explanation: format!(
-                    "The model leaves out {} ({}). {place}. Adding it ({}) and refitting lowers the held-out NRMSE from {} to {} and the BIC by {:.0}{runner} (split: {split}; noise level {}).{members}{left}",
-                    h.physics, h.signature, h.summary, pct(base.heldout_nrmse), pct(s.heldout_nrmse), base.bic - s.bic, pct(noise.sigma)
+                    "The model leaves out {} ({}). {}. Adding it ({}) and refitting lowers the held-out NRMSE from {} to {} and the BIC by {:.0}{runner} (split: {split}; noise level {}).{members}{left}",
+                    h.physics, h.signature, sentence(&place), h.summary, pct(base.heldout_nrmse), pct(s.heldout_nrmse), base.bic - s.bic, pct(noise.sigma)
                 ),
                 signature: None,
             }
@@ -2023,6 +2110,16 @@ fn verdict(
 
 /// What the single winner's residual still showed and what the pairs with it reached, in
 /// words (empty when that residual was noise by [`score::systematic_left`]).
+/// `text` as the start of a sentence: its first letter upper case (the clauses such as
+/// `place` are written to follow a comma, and also open a sentence of their own).
+fn sentence(text: &str) -> String {
+    let mut chars = text.chars();
+    match chars.next() {
+        Some(first) => first.to_uppercase().chain(chars).collect(),
+        None => String::new(),
+    }
+}
+
 fn remaining_words(
     r: &Remaining,
     hypotheses: &[Hypothesis],
@@ -2154,8 +2251,31 @@ fn signature_words(regions: &[Region]) -> String {
 
 #[cfg(test)]
 mod tests {
-    use super::anchor_includes;
+    use super::{anchor_includes, masked_rms, sentence};
     use std::path::Path;
+
+    /// Requirement: a clause that opens a sentence of the explanation starts upper case
+    /// ("The model leaves out X (...). The residual ...", not ". the residual"), the rest
+    /// of it unchanged; an empty clause stays empty.
+    #[test]
+    fn a_clause_opening_a_sentence_is_capitalised() {
+        assert_eq!(
+            sentence("the residual of the model as given was spread evenly"),
+            "The residual of the model as given was spread evenly"
+        );
+        assert_eq!(sentence("Already"), "Already");
+        assert_eq!(sentence("élan f₀"), "Élan f₀");
+        assert_eq!(sentence(""), "");
+    }
+
+    /// Requirement: a region without samples has RMS +0 (an empty float sum is −0.0,
+    /// which printed as "-0.000 %").
+    #[test]
+    fn an_empty_region_has_rms_plus_zero() {
+        let v = masked_rms(&[0.1, 0.2], &[]);
+        assert!(v == 0.0 && v.is_sign_positive(), "{v}");
+        assert!((masked_rms(&[0.3, 0.4], &[true, false]) - 0.3).abs() < 1e-15);
+    }
 
     /// Requirement: an augmented deck written elsewhere still finds the user's include
     /// files: relative INPUT= paths become absolute from the deck's folder, absolute ones

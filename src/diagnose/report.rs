@@ -10,7 +10,7 @@ use plotters::prelude::*;
 use serde_json::{json, Value};
 use std::path::{Path, PathBuf};
 
-fn status_text(s: &Status) -> String {
+pub(crate) fn status_text(s: &Status) -> String {
     match s {
         Status::Evaluated => "evaluated".into(),
         Status::NotEvaluated(r) => format!("not evaluated: {r}"),
@@ -82,7 +82,17 @@ pub fn to_json(d: &Diagnosis) -> Value {
 }
 
 fn pct(x: Option<f64>) -> String {
-    x.map_or("–".into(), |v| format!("{:.3} %", 100.0 * v))
+    x.map_or("–".into(), |v| percent(v, 3))
+}
+
+/// A share `x` (0.42 = 42 %) in per cent with `decimals` decimals. A value that rounds to
+/// zero prints as 0 without a sign: a signed zero (an empty sum of floats is −0.0) or a
+/// share a rounding error made slightly negative is not a negative share.
+pub fn percent(x: f64, decimals: usize) -> String {
+    let v = 100.0 * x;
+    let half_unit = 0.5 * 10f64.powi(-(decimals as i32));
+    let v = if v.abs() < half_unit { 0.0 } else { v };
+    format!("{v:.decimals$} %")
 }
 
 /// report.md.
@@ -156,13 +166,13 @@ pub fn to_markdown(d: &Diagnosis) -> String {
         s.push_str("| signal | where | t | share of residual energy | white share |\n|---|---|---|---|---|\n");
         for r in &d.mismatch {
             s.push_str(&format!(
-                "| {} | {} | {:.4} … {:.4} | {:.1} % | {:.1} % |\n",
+                "| {} | {} | {:.4} … {:.4} | {} | {} |\n",
                 r.signal,
                 r.place,
                 r.t_start,
                 r.t_end,
-                100.0 * r.share,
-                100.0 * r.expected
+                percent(r.share, 1),
+                percent(r.expected, 1)
             ));
         }
         s.push('\n');
@@ -246,13 +256,13 @@ fn remaining_markdown(r: &super::Remaining, chosen: Option<&Hypothesis>) -> Stri
         s.push_str("| signal | where | t | share of residual energy | white share |\n|---|---|---|---|---|\n");
         for g in &r.regions {
             s.push_str(&format!(
-                "| {} | {} | {:.4} … {:.4} | {:.1} % | {:.1} % |\n",
+                "| {} | {} | {:.4} … {:.4} | {} | {} |\n",
                 g.signal,
                 g.place,
                 g.t_start,
                 g.t_end,
-                100.0 * g.share,
-                100.0 * g.expected
+                percent(g.share, 1),
+                percent(g.expected, 1)
             ));
         }
         s.push('\n');
@@ -464,4 +474,22 @@ fn draw(
         .draw()
         .map_err(|e| e.to_string())?;
     root.present().map_err(|e| e.to_string())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::percent;
+
+    /// Requirement: shares print without a sign when they round to zero (a signed zero, or
+    /// a share a rounding error made slightly negative: the frequency-band rows printed
+    /// "-0.000 %"); other values print as before, negative ones with their sign.
+    #[test]
+    fn a_share_that_rounds_to_zero_prints_unsigned() {
+        assert_eq!(percent(-0.0, 3), "0.000 %");
+        assert_eq!(percent(-1e-12, 3), "0.000 %");
+        assert_eq!(percent(-1e-4, 1), "0.0 %");
+        assert_eq!(percent(0.0123456, 3), "1.235 %");
+        assert_eq!(percent(0.42, 1), "42.0 %");
+        assert_eq!(percent(-0.02, 3), "-2.000 %");
+    }
 }

@@ -259,19 +259,37 @@ pub fn approach_split(signal: &Signal, sigma: f64) -> Option<ApproachSplit> {
         } else {
             Approach::Unloading
         };
-        let count = b - a;
-        let tail = a + count - (count / 4).max(1);
-        let valid: Vec<usize> = (tail..b)
-            .filter(|&i| signal.residual[i].is_finite())
+        // The samples where the simulation is read inside the hold: the residual is
+        // interpolated between the simulation's increments, and a sample whose next
+        // increment ends after the hold's last sample mixes in the next ramp (at the HNBR
+        // staircase's 20 s increments the last one or two samples of every hold: the
+        // simulated hold ends moved towards the next level, which widened the simulated
+        // split by 1.5 % of the range).
+        let t_last = signal.time[b - 1];
+        let inside = |i: usize| {
+            let t = signal.time[i];
+            let next = signal.simulated_time.partition_point(|&s| s < t);
+            signal.simulated_time.is_empty()
+                || signal
+                    .simulated_time
+                    .get(next)
+                    .is_some_and(|&s| s <= t_last + 1e-9 * t_last.abs().max(1.0))
+        };
+        let read: Vec<usize> = (a..b)
+            .filter(|&i| signal.residual[i].is_finite() && inside(i))
             .collect();
-        if valid.is_empty() {
+        if read.is_empty() {
             continue;
         }
+        let count = read.len();
+        let valid = read[count - (count / 4).max(1)..].to_vec();
+        let tail = valid[0];
         let pick = |v: &[f64]| valid.iter().map(|&i| v[i]).sum::<f64>() / valid.len() as f64;
         let residual = pick(&signal.residual);
         let recorded = pick(&signal.recorded);
-        let change = signal.recorded[b - 1] - signal.recorded[a];
-        let late = signal.recorded[b - 1] - signal.recorded[tail];
+        let last = valid[valid.len() - 1];
+        let change = signal.recorded[last] - signal.recorded[a];
+        let late = signal.recorded[last] - signal.recorded[tail];
         holds.push(HoldEnd {
             t_start: signal.time[a],
             t_end: signal.time[b - 1],
@@ -487,6 +505,7 @@ mod tests {
             recorded,
             residual,
             drive: Some(drive),
+            simulated_time: Vec::new(),
         }
     }
 
@@ -517,6 +536,46 @@ mod tests {
         );
     }
 
+    /// Requirement: the hold ends are read where the simulation is inside the hold. A
+    /// model that is exact on its increments (every 7 s; the drive steps between samples)
+    /// but whose value at the last sample of a hold is interpolated towards the next level
+    /// shows a spurious split when the increments are not known; with them that sample
+    /// is left out and the split is zero.
+    #[test]
+    fn hold_ends_are_read_inside_the_simulated_hold() {
+        let levels = [0.0, 1.0, 2.0, 1.0, 0.0];
+        let level_at = |t: f64| levels[((t + 0.5) / 100.0).floor().min(4.0) as usize];
+        let time: Vec<f64> = (0..500).map(|i| i as f64).collect();
+        let drive: Vec<f64> = time.iter().map(|&t| level_at(t)).collect();
+        let simulated_time: Vec<f64> = (0..72).map(|k| 7.0 * k as f64).collect();
+        let simulated: Vec<f64> = simulated_time.iter().map(|&t| level_at(t)).collect();
+        let range = 2.0;
+        let residual: Vec<f64> = time
+            .iter()
+            .zip(&drive)
+            .map(|(&t, y)| {
+                crate::post::signal::interpolate(&simulated_time, &simulated, t)
+                    .map_or(f64::NAN, |s| (s - y) / range)
+            })
+            .collect();
+        let mut s = Signal {
+            name: "s.csv: RF3@TOP".into(),
+            time,
+            recorded: drive.clone(),
+            residual,
+            drive: Some(drive),
+            simulated_time: Vec::new(),
+        };
+        let blind = approach_split(&s, 0.001).expect("holds");
+        assert!(blind.residual_split.abs() > 0.01, "{blind:?}");
+        s.simulated_time = simulated_time;
+        let read = approach_split(&s, 0.001).expect("holds");
+        assert_eq!(read.pairs.len(), 1, "{read:?}");
+        assert!(read.residual_split.abs() < 1e-12, "{read:?}");
+        assert!(read.simulated_split.abs() < 1e-12, "{read:?}");
+        assert!(!read.found, "{read:?}");
+    }
+
     /// Requirement: a sinusoid of 0.37 Hz and amplitude 0.04 in white noise (σ = 0.015)
     /// is found as a line at its frequency (within 2 %) and amplitude (within 10 %), not a
     /// harmonic of a 0.05 Hz drive; white noise alone has no line.
@@ -538,6 +597,7 @@ mod tests {
             recorded: drive.clone(),
             residual: hum,
             drive: Some(drive.clone()),
+            simulated_time: Vec::new(),
         };
         let l = spectral_line(&s).expect("a spectrum");
         assert!(l.found, "{l:?}");
@@ -552,6 +612,7 @@ mod tests {
             time,
             recorded: drive.clone(),
             drive: Some(drive),
+            simulated_time: Vec::new(),
         };
         assert!(!spectral_line(&white).expect("a spectrum").found);
     }

@@ -44,6 +44,10 @@ struct Expect {
     /// report.md in words, with the size of the part left).
     #[serde(default)]
     remaining_systematic: bool,
+    /// The `*HYPERELASTIC` form diagnosed.inp must have (a `hyperelastic-order` case: the
+    /// form of the candidate with the lowest BIC among those it fitted).
+    #[serde(default)]
+    law: Option<String>,
 }
 
 /// What the report says about the residual the verdict leaves (`remaining`), or what is
@@ -199,6 +203,21 @@ fn run_case(folder: &Path) -> Result<String, String> {
     }
     if case.expect.heldout_drop > 0.0 && (drop.is_nan() || drop < case.expect.heldout_drop) {
         return Err(summary);
+    }
+    if let Some(law) = &case.expect.law {
+        let deck = std::fs::read_to_string(out.path().join("diagnosed.inp")).unwrap_or_default();
+        let form = deck
+            .lines()
+            .find(|l| l.to_ascii_uppercase().starts_with("*HYPERELASTIC"))
+            .unwrap_or("");
+        if !form
+            .to_ascii_uppercase()
+            .contains(&law.to_ascii_uppercase())
+        {
+            return Err(format!(
+                "{summary}: diagnosed.inp has `{form}`, expected the form {law}"
+            ));
+        }
     }
     if case.expect.remaining_systematic {
         let markdown = std::fs::read_to_string(out.path().join("report.md")).unwrap_or_default();

@@ -166,6 +166,8 @@ macro_rules! cases {
 
 cases!(
     hyperelastic_order,
+    hyperelastic_order_mooney,
+    hyperelastic_order_arruda,
     hysteresis,
     viscoelastic,
     mullins,

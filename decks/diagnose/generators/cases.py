@@ -137,6 +137,83 @@ def hyperelastic_order():
     )
 
 
+def hyperelastic_order_mooney():
+    # Truth: a second-order polynomial (C20 > 0: stiffening in I1, C02 < 0 a little
+    # softening in I2), the base Mooney-Rivlin. The same program as hyperelastic_order:
+    # three cycles to 60 % (the second-order terms change the force by 9 % there, most of which a
+    # refit of C10, C01 absorbs) and one excursion to 150 %, where C20 stiffens the rubber.
+    terms = {(1, 0): 0.4, (0, 1): 0.1, (2, 0): 0.03, (1, 1): 0.0, (0, 2): -0.002}
+    prog = triangle([0, 0.6, 0, 0.6, 0, 0.6, 0, 1.5, 0], 0.1)
+    rec = Recording("ramps.csv", {}, prog, 0.1, prog.times[-1], 2, ("history_ramps.inp", "PULL"))
+    return Case(
+        name="hyperelastic_order_mooney",
+        linear_basis=[lambda l: 2 * (l - l ** -2), lambda l: 2 * (1 - l ** -3)],
+        verdict="hyperelastic-order",
+        law="POLYNOMIAL",
+        heldout_drop=0.4,
+        title="Diagnose case hyperelastic-order on a Mooney-Rivlin base: second-order stiffening shown by the last, largest excursion",
+        notes=[
+            "Three triangle cycles to 60 % nominal strain, then one to 150 %, 0.1 mm/s, quasi-static.",
+            "The base model is Mooney-Rivlin; the material constants are *PARAMETERs.",
+        ],
+        parameters=[
+            ("C10", "0.5", "material (fitted by diagnose): Mooney-Rivlin C10 and C01 (MPa)"),
+            ("C01", "0.05", None),
+            ("hist", '"history_ramps.inp"', "loading (not fitted): the displacement history, *AMPLITUDE PULL"),
+            ("dt", "0.1", "fixed increment (s); the history lasts 66 s"),
+            ("t_end", "66.0", None),
+        ],
+        material=["*HYPERELASTIC, MOONEY-RIVLIN", "<C10>, <C01>, 1e-5"],
+        amplitude=tabular_lines(),
+        step=["*STATIC, DIRECT", "<dt>, <t_end>"],
+        magnitude="1.0",
+        recordings=[rec],
+        truth=lambda r, t: truth.polynomial_nominal(terms, 1.0 + r.program.u(t)),
+        base_truth=lambda r, t: truth.polynomial_nominal({(1, 0): 0.4, (0, 1): 0.1}, 1.0 + r.program.u(t)),
+        truth_set={"C10": 0.4, "C01": 0.1},
+        noise=0.01,
+        seed=111,
+    )
+
+
+def hyperelastic_order_arruda():
+    # Truth: Arruda-Boyce, mu = 0.8 MPa (C10 = 0.4 at small strain), locking stretch 1.8;
+    # the base neo-Hooke. The same program as hyperelastic_order: at 60 % the chains are
+    # far from locking (the force 5 % above neo-Hooke), at 150 % (chain stretch 1.53)
+    # the stiffening is strong.
+    mu, lambda_m = 0.8, 1.8
+    prog = triangle([0, 0.6, 0, 0.6, 0, 0.6, 0, 1.5, 0], 0.1)
+    rec = Recording("ramps.csv", {}, prog, 0.1, prog.times[-1], 2, ("history_ramps.inp", "PULL"))
+    return Case(
+        name="hyperelastic_order_arruda",
+        linear_basis=[lambda l: 2 * (l - l ** -2)],
+        verdict="hyperelastic-order",
+        law="ARRUDA-BOYCE",
+        heldout_drop=0.5,
+        title="Diagnose case hyperelastic-order: chain locking (Arruda-Boyce) on a neo-Hooke base, shown by the last, largest excursion",
+        notes=[
+            "Three triangle cycles to 60 % nominal strain, then one to 150 %, 0.1 mm/s, quasi-static.",
+            "The base model is neo-Hooke; the material constants are *PARAMETERs.",
+        ],
+        parameters=[
+            ("C10", "0.5", "material (fitted by diagnose): neo-Hooke C10 (MPa)"),
+            ("hist", '"history_ramps.inp"', "loading (not fitted): the displacement history, *AMPLITUDE PULL"),
+            ("dt", "0.1", "fixed increment (s); the history lasts 66 s"),
+            ("t_end", "66.0", None),
+        ],
+        material=["*HYPERELASTIC, NEO HOOKE", "<C10>, 1e-5"],
+        amplitude=tabular_lines(),
+        step=["*STATIC, DIRECT", "<dt>, <t_end>"],
+        magnitude="1.0",
+        recordings=[rec],
+        truth=lambda r, t: truth.arruda_boyce_nominal(mu, lambda_m, 1.0 + r.program.u(t)),
+        base_truth=lambda r, t: truth.nominal([0.5 * mu], 1.0 + r.program.u(t)),
+        truth_set={"C10": 0.5 * mu},
+        noise=0.01,
+        seed=121,
+    )
+
+
 def hysteresis():
     # Truth: neo-Hooke + a weak, fast-creeping Bergstrom-Boyce network (S = 0.1, A = 50):
     # after refitting C10 the loops leave a residual at or below the noise.
@@ -402,4 +479,4 @@ def none_misset():
     )
 
 
-ALL = [hyperelastic_order, hysteresis, viscoelastic, mullins, compliance, damping, none_noise, none_misset]
+ALL = [hyperelastic_order, hyperelastic_order_mooney, hyperelastic_order_arruda, hysteresis, viscoelastic, mullins, compliance, damping, none_noise, none_misset]

@@ -69,6 +69,9 @@ def write_case(case):
         f.write("args = [" + ", ".join('"' + a.replace('"', '\\"') + '"' for a in args) + "]\n")
         f.write("\n[expect]\n")
         f.write(f'verdict = "{case.verdict}"\n')
+        if getattr(case, "law", None):
+            f.write("# the form the candidate must keep (the lowest BIC of its forms)\n")
+            f.write(f'law = "{case.law}"\n')
         if case.verdict != "none":
             f.write(DROP_NOTE)
         f.write(f"heldout_drop = {case.heldout_drop}\n")

@@ -87,4 +87,18 @@ elastic = truth.nominal([0.5], 1.0 + prog.u(times))
 b0 = truth.bergstrom_boyce([0.5], 0.7, 0.0, 4.0, -1.0, 0.01, prog, times)
 check("Bergstrom-Boyce without creep = (1 + S) x elastic", np.max(np.abs(b0 - 1.7 * elastic)), 1e-13)
 
+# The full polynomial against its closed forms: Mooney-Rivlin 2 (lam - lam^-2)(C10 + C01/lam)
+# and the Yeoh law of `nominal` (I1 terms only).
+lam = np.linspace(0.55, 3.05, 26)  # not 1.0, where the stress is zero
+mr = 2.0 * (lam - lam ** -2) * (0.4 + 0.1 / lam)
+check("polynomial = Mooney-Rivlin closed form", np.max(np.abs(
+    truth.polynomial_nominal({(1, 0): 0.4, (0, 1): 0.1}, lam) - mr)), 1e-14)
+check("polynomial = Yeoh", np.max(np.abs(
+    truth.polynomial_nominal({(1, 0): 0.5, (2, 0): -0.01, (3, 0): 0.004}, lam)
+    - truth.nominal([0.5, -0.01, 0.004], lam))), 1e-14)
+# Arruda-Boyce tends to neo-Hooke with C10 = mu/2 as lambda_m grows: the next term is
+# of relative size 3 I1 / (5 lambda_m^2) (here < 2e-7 at lambda_m = 1e4).
+check("Arruda-Boyce at lambda_m = 1e4 = neo-Hooke mu/2 (relative)", np.max(np.abs(
+    truth.arruda_boyce_nominal(0.8, 1e4, lam) / truth.nominal([0.4], lam) - 1.0)), 2e-7)
+
 sys.exit(1 if failures else 0)

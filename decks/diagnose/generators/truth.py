@@ -154,6 +154,35 @@ def nominal(coeffs, lam):
     return cauchy_diff(coeffs, lam) / lam
 
 
+def i2_uniaxial(lam):
+    return 2.0 * lam + 1.0 / (lam * lam)
+
+
+def polynomial_nominal(terms, lam):
+    """Nominal stress of the incompressible uniaxial state for the full polynomial
+    W = sum C_ij (I1 - 3)^i (I2 - 3)^j, terms = {(i, j): C_ij} (Rivlin's series; Abaqus
+    POLYNOMIAL): sigma11 - sigma22 = 2 (lam^2 - 1/lam) (dW/dI1 + dW/dI2 / lam)
+    (Treloar, The Physics of Rubber Elasticity, 3rd ed., ch. 10), divided by lam."""
+    x, y = i1_uniaxial(lam) - 3.0, i2_uniaxial(lam) - 3.0
+    w1 = sum(c * i * x ** (i - 1) * y ** j for (i, j), c in terms.items() if i > 0)
+    w2 = sum(c * j * x ** i * y ** (j - 1) for (i, j), c in terms.items() if j > 0)
+    return 2.0 * (lam * lam - 1.0 / lam) * (w1 + w2 / lam) / lam
+
+
+ARRUDA_BOYCE_C = (0.5, 1.0 / 20.0, 11.0 / 1050.0, 19.0 / 7000.0, 519.0 / 673750.0)
+
+
+def arruda_boyce_nominal(mu, lambda_m, lam):
+    """Nominal stress of the incompressible uniaxial state for the Arruda-Boyce eight-chain
+    law in its five-term series (Arruda and Boyce 1993; the Abaqus form)
+    W = mu sum_i C_i / lambda_m^(2i-2) (I1^i - 3^i): dW/dI1 = mu sum_i i C_i I1^(i-1) /
+    lambda_m^(2i-2), sigma11 - sigma22 = 2 (lam^2 - 1/lam) dW/dI1, divided by lam."""
+    i1 = i1_uniaxial(lam)
+    w1 = mu * sum((i + 1) * c * i1 ** i / lambda_m ** (2 * i)
+                  for i, c in enumerate(ARRUDA_BOYCE_C))
+    return 2.0 * (lam * lam - 1.0 / lam) * w1 / lam
+
+
 # ---------------------------------------------------------------- inelastic histories
 
 

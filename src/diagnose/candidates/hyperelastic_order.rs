@@ -1,12 +1,19 @@
-//! `hyperelastic-order`: a higher-order strain energy. NEO HOOKE (W = C10 (Ī₁ − 3) + …)
-//! becomes YEOH (W = C10 (Ī₁ − 3) + C20 (Ī₁ − 3)² + C30 (Ī₁ − 3)³ + …; Yeoh, Rubber Chem.
-//! Technol. 66 (1993)), which reduces to it at C20 = C30 = 0.
+//! `hyperelastic-order`: a higher-order strain energy, fitted in place of the law in use.
+//!
+//! - NEO HOOKE (W = C10 (Ī₁ − 3) + …) becomes YEOH (W = C10 (Ī₁ − 3) + C20 (Ī₁ − 3)² +
+//!   C30 (Ī₁ − 3)³ + …; Yeoh, Rubber Chem. Technol. 66 (1993)), which reduces to it at
+//!   C20 = C30 = 0. Data `<C10>, <D1>` becomes `<C10>, C20, C30, <D1>`.
+//! - MOONEY-RIVLIN (W = C10 (Ī₁ − 3) + C01 (Ī₂ − 3) + …) becomes POLYNOMIAL, N=2
+//!   (W = Σ_{i+j ≤ 2} C_ij (Ī₁ − 3)^i (Ī₂ − 3)^j + Σ 1/D_i (J − 1)^2i; Rivlin's series, the
+//!   Abaqus form's data order C10, C01, C20, C11, C02, D1, D2), which reduces to it at
+//!   C20 = C11 = C02 = 0 (D2 = 0: no second volumetric term). Data `<C10>, <C01>, <D1>`
+//!   becomes `<C10>, <C01>, C20, C11, C02, <D1>, 0.`.
 //!
 //! Explains an error that grows with strain, the same on loading and unloading (strain
-//! stiffening or softening a one-constant law cannot follow). The keyword's form and its
-//! data line are edited in place: `<C10>, <D1>` becomes `<C10>, C20, C30, <D1>` so that the
-//! user's C10 and D1 (parameters or numbers) stay where they were. C20 and C30 start at
-//! 10⁻⁴ C10 and 10⁻⁶ C10 (positive: the start is stable at any stretch).
+//! stiffening or softening the lower-order law cannot follow). The keyword's form and its
+//! data line are edited in place so that the user's constants (parameters or numbers) stay
+//! where they were. The new constants start small and positive (10⁻⁴ and 10⁻⁶ of the
+//! law's C10 + C01 for the second and third order: the start is stable at any stretch).
 //!
 //! **Bounds from the recorded strain.** The term C_k0 (Ī₁ − 3)^k adds k C_k0 (Ī₁ − 3)^(k−1)
 //! to ∂W/∂Ī₁ = C10 + …, so its size is measured at the largest Ī₁ of the test:
@@ -14,14 +21,20 @@
 //! uniaxial stretch the drive reaches (λ = 1 + 2 × the strain scale, [`Evidence::strain`]).
 //! Within them a term changes ∂W/∂Ī₁ by at most a few C10 at the largest strain; beyond
 //! them a negative term makes the strain energy lose stability inside the recorded range
-//! (the point driver then fails). Why not the old |C20|, |C30| ≤ C10: on Treloar's
-//! λ ≤ 7.6 (Ī₁ − 3 = 55) that range is 3000 times what C30 can be, so the fit's internal
-//! variable (the sine transform of x/x₀ within the bounds) was scaled by the bound, and a
-//! finite-difference step of 10⁻⁴ in it moved C30 by 100 times its start, to a law that
-//! fails at λ ≈ 7: every Jacobian failed and the candidate stopped at its start
-//! (measured: `tread calibrate` of C20, C30 on the fit block, `--fd-step 1e-4`, "User
-//! (jacobian)" after 12 evaluations; with these bounds it converges to the same
-//! C20 = −1.316e-3, C30 = 4.360e-5 as with a 10⁻⁶ step).
+//! (the point driver then fails). The second-order terms of POLYNOMIAL N=2 take the bound
+//! of C20 with C10 + C01 as the scale: in uniaxial tension Ī₂ − 3 ≤ Ī₁ − 3 (Ī₂ = 2λ + 1/λ²),
+//! so C11 and C02 change ∂W/∂Ī₁ and ∂W/∂Ī₂ by no more at the largest strain. Why not the old
+//! |C20|, |C30| ≤ C10: on Treloar's λ ≤ 7.6 (Ī₁ − 3 = 55) that range is 3000 times what C30
+//! can be, so the fit's internal variable (the sine transform of x/x₀ within the bounds)
+//! was scaled by the bound, and a finite-difference step of 10⁻⁴ in it moved C30 by 100
+//! times its start, to a law that fails at λ ≈ 7: every Jacobian failed and the candidate
+//! stopped at its start (measured: `tread calibrate` of C20, C30 on the fit block,
+//! `--fd-step 1e-4`, "User(jacobian)" after 12 evaluations; with these bounds it converges
+//! to the same C20 = −1.316e-3, C30 = 4.360e-5 as with a 10⁻⁶ step).
+//!
+//! Not offered yet: OGDEN and ARRUDA-BOYCE as alternatives (their first constant is the
+//! shear modulus μ = 2 C10, which an in-place edit of the user's `<C10>` field cannot write
+//! without a derived `*PARAMETER`), and upgrades of YEOH, POLYNOMIAL or OGDEN decks.
 
 use super::{number, Augmentation, Candidate, Evidence, NewConstant, Offer, Target};
 use crate::deck::source::Span;
@@ -47,6 +60,14 @@ impl Candidate for HyperelasticOrder {
         "error growing with strain, the same on loading and unloading"
     }
 
+    fn alternatives(&self, target: &Target, evidence: &Evidence) -> Vec<Offer> {
+        let mut forms = vec![self.augment(target, evidence)];
+        if let Some(ab) = arruda_boyce(target, evidence) {
+            forms.push(ab);
+        }
+        forms
+    }
+
     fn augment(&self, target: &Target, evidence: &Evidence) -> Offer {
         let Some(h) = &target.material().hyperelastic else {
             return Offer::NotApplicable(format!(
@@ -54,26 +75,32 @@ impl Candidate for HyperelasticOrder {
                 target.name()
             ));
         };
-        let c10 = match &h.form {
-            HyperelasticForm::NeoHooke { c10, .. } => c10.value,
-            _ => {
-                return Offer::NotApplicable(
-                    "the strain energy is not NEO HOOKE; only NEO HOOKE → YEOH is offered yet"
-                        .into(),
-                )
-            }
-        };
         if h.test_data.is_some() {
             return Offer::NotApplicable(
                 "the constants come from TEST DATA INPUT, not from the deck's fields".into(),
             );
         }
+        // The law in use: its keyword flag, data fields and the scale of its constants.
+        let (flag, fields_of_law, scale) = match &h.form {
+            HyperelasticForm::NeoHooke { c10, .. } => ("NEOHOOKE", 2, c10.value),
+            HyperelasticForm::MooneyRivlin { c10, c01, .. } => {
+                ("MOONEY-RIVLIN", 3, c10.value.abs() + c01.value.abs())
+            }
+            _ => {
+                return Offer::NotApplicable(
+                    "the strain energy is neither NEO HOOKE nor MOONEY-RIVLIN; only NEO HOOKE → YEOH and MOONEY-RIVLIN → POLYNOMIAL, N=2 are offered yet"
+                        .into(),
+                )
+            }
+        };
         let blocks = target.option_blocks();
         let Some(block) = blocks.iter().find(|b| b.key == "HYPERELASTIC") else {
             return Offer::NotApplicable("the *HYPERELASTIC option is not in the deck".into());
         };
-        let Some(form) = block.param("NEOHOOKE") else {
-            return Offer::NotApplicable("*HYPERELASTIC names no NEO HOOKE form".into());
+        let Some(form) = block.param(flag) else {
+            return Offer::NotApplicable(format!(
+                "*HYPERELASTIC does not name its form {flag} (the form is the default)"
+            ));
         };
         let Some(line) = block.data.first() else {
             return Offer::NotApplicable("*HYPERELASTIC has no data line".into());
@@ -85,59 +112,332 @@ impl Candidate for HyperelasticOrder {
             .split(',')
             .map(str::trim)
             .collect();
-        if fields.len() != 2 || block.data.len() != 1 || fields.iter().any(|f| f.is_empty()) {
-            return Offer::NotApplicable(
-                "the NEO HOOKE data line is not `C10, D1` (temperature dependence is not edited)"
-                    .into(),
-            );
+        if fields.len() != fields_of_law
+            || block.data.len() != 1
+            || fields.iter().any(|f| f.is_empty())
+        {
+            return Offer::NotApplicable(format!(
+                "the {} data line is not one line of {fields_of_law} constants (temperature dependence is not edited)",
+                if flag == "NEOHOOKE" { "NEO HOOKE" } else { "MOONEY-RIVLIN" }
+            ));
         }
-        let (c20, c30) = (1e-4 * c10, 1e-6 * c10);
-        let (b20, b30) = bounds(c10, evidence.strain);
+        let (b2, b3) = bounds(scale, evidence.strain);
         let m = target.name().to_string();
+        let line_end = &raw[raw.trim_end().len()..];
+        let constant = |position: usize, label: &'static str, start: f64, bound: f64| NewConstant {
+            address: format!("{m}.HYPERELASTIC.{position}"),
+            label,
+            start,
+            lower: Some(-bound),
+            upper: Some(bound),
+            log: false,
+        };
+        let (c2, c3) = (1e-4 * scale, 1e-6 * scale);
+        let (keyword, data, constants, summary) = if flag == "NEOHOOKE" {
+            (
+                "YEOH".to_string(),
+                format!(
+                    "{}, {}, {}, {}{line_end}",
+                    fields[0],
+                    number(c2),
+                    number(c3),
+                    fields[1]
+                ),
+                vec![constant(2, "C20", c2, b2), constant(3, "C30", c3, b3)],
+                "*HYPERELASTIC, NEO HOOKE → YEOH: C20 and C30 fitted",
+            )
+        } else {
+            (
+                "POLYNOMIAL, N=2".to_string(),
+                format!(
+                    "{}, {}, {}, {}, {}, {}, 0.{line_end}",
+                    fields[0],
+                    fields[1],
+                    number(c2),
+                    number(c2),
+                    number(c2),
+                    fields[2]
+                ),
+                vec![
+                    constant(3, "C20", c2, b2),
+                    constant(4, "C11", c2, b2),
+                    constant(5, "C02", c2, b2),
+                ],
+                "*HYPERELASTIC, MOONEY-RIVLIN → POLYNOMIAL, N=2: C20, C11 and C02 fitted",
+            )
+        };
         let line_span: Span = line.span;
         Offer::Augment(Augmentation {
             model_lines: Vec::new(),
             lines: Vec::new(),
-            replacements: vec![
-                (form.span, "YEOH".into()),
-                (
-                    line_span,
-                    format!(
-                        "{}, {}, {}, {}{}",
-                        fields[0],
-                        number(c20),
-                        number(c30),
-                        fields[1],
-                        &raw[raw.trim_end().len()..]
-                    ),
-                ),
-            ],
-            constants: vec![
-                NewConstant {
-                    address: format!("{m}.HYPERELASTIC.2"),
-                    label: "C20",
-                    start: c20,
-                    lower: Some(-b20),
-                    upper: Some(b20),
-                    log: false,
-                },
-                NewConstant {
-                    address: format!("{m}.HYPERELASTIC.3"),
-                    label: "C30",
-                    start: c30,
-                    lower: Some(-b30),
-                    upper: Some(b30),
-                    log: false,
-                },
-            ],
-            summary: "*HYPERELASTIC, NEO HOOKE → YEOH: C20 and C30 fitted".into(),
+            replacements: vec![(form.span, keyword), (line_span, data)],
+            constants,
+            summary: summary.into(),
         })
     }
 }
 
+/// The name of the derived `*PARAMETER` that carries Arruda–Boyce's μ = 2 C10.
+const MU_PARAMETER: &str = "mu_arruda_boyce";
+
+/// NEO HOOKE → ARRUDA-BOYCE (Arruda and Boyce, J. Mech. Phys. Solids 41 (1993); the
+/// Abaqus form W = μ Σ_{i=1..5} C_i/λ_m^(2i−2) (Ī₁^i − 3^i) + 1/D ((J² − 1)/2 − ln J),
+/// C = 1/2, 1/20, 11/1050, 19/7000, 519/673750): one new constant, the locking stretch
+/// λ_m; the law tends to neo-Hooke with μ = 2 C10 as λ_m → ∞, and its D has neo-Hooke's
+/// bulk modulus 2/D at small strain. Offered when C10 is a `*PARAMETER` (`<C10>` in the
+/// data line): μ is written as the derived `mu_arruda_boyce = 2 * C10` in a `*PARAMETER`
+/// block put before the `*MATERIAL` line, so that the user's C10 stays the fitted base
+/// parameter (it reads as μ/2). λ_m starts at 3 λ_ch (λ_ch = √(Ī₁,max/3), the chain
+/// stretch at the largest recorded uniaxial stretch, where the law is within 2 % of
+/// neo-Hooke) and lies in [1.01 λ_ch, 100 λ_ch] (log scale): at λ_m below λ_ch the chains
+/// of the test would be beyond their locking stretch.
+fn arruda_boyce(target: &Target, evidence: &Evidence) -> Option<Offer> {
+    let h = target.material().hyperelastic.as_ref()?;
+    if h.test_data.is_some() || !matches!(h.form, HyperelasticForm::NeoHooke { .. }) {
+        return None;
+    }
+    let blocks = target.option_blocks();
+    let block = blocks.iter().find(|b| b.key == "HYPERELASTIC")?;
+    let form = block.param("NEOHOOKE")?;
+    let line = block.data.first()?;
+    let sources = &target.deck.sources;
+    let raw = sources.text(line.span);
+    let fields: Vec<&str> = raw
+        .trim_end_matches([',', ' ', '\t', '\r'])
+        .split(',')
+        .map(str::trim)
+        .collect();
+    if fields.len() != 2 || block.data.len() != 1 {
+        return None;
+    }
+    let c10 = fields[0].strip_prefix('<')?.strip_suffix('>')?.trim();
+    if let Some(taken) = target.reserved(&[MU_PARAMETER], "") {
+        return Some(taken);
+    }
+    let material_line = target.deck.blocks.iter().find(|b| {
+        b.key == "MATERIAL"
+            && b.value("NAME")
+                .is_some_and(|v| v.label_key() == crate::deck::normalize::label_key(target.name()))
+    })?;
+    if material_line.span.file != target.main_file() || line.span.file != target.main_file() {
+        return None;
+    }
+    let lambda = 1.0 + 2.0 * evidence.strain.max(0.0);
+    let chain = ((lambda * lambda + 2.0 / lambda) / 3.0).sqrt();
+    let start = 3.0 * chain;
+    let m = target.name().to_string();
+    let before_material = Span {
+        file: material_line.span.file,
+        start: material_line.span.start,
+        end: material_line.span.start,
+    };
+    Some(Offer::Augment(Augmentation {
+        model_lines: Vec::new(),
+        lines: Vec::new(),
+        replacements: vec![
+            (
+                before_material,
+                format!(
+                    "** tread diagnose, hyperelastic-order: Arruda-Boyce's mu from the neo-Hooke C10 (mu = 2 C10)\n*PARAMETER\n{MU_PARAMETER} = 2 * {c10}\n"
+                ),
+            ),
+            (form.span, "ARRUDA-BOYCE".into()),
+            (
+                line.span,
+                format!(
+                    "<{MU_PARAMETER}>, {}, {}{}",
+                    number(start),
+                    fields[1],
+                    &raw[raw.trim_end().len()..]
+                ),
+            ),
+        ],
+        constants: vec![NewConstant {
+            address: format!("{m}.HYPERELASTIC.2"),
+            label: "lambda_m",
+            start,
+            lower: Some(1.01 * chain),
+            upper: Some(100.0 * chain),
+            log: true,
+        }],
+        summary: format!(
+            "*HYPERELASTIC, NEO HOOKE → ARRUDA-BOYCE (mu = 2 {c10}): lambda_m fitted"
+        ),
+    }))
+}
+
 #[cfg(test)]
 mod tests {
+    use super::super::{Candidate, Evidence, Offer, Target};
     use super::bounds;
+    use crate::deck::ReadOptions;
+    use crate::model::material::HyperelasticForm;
+
+    /// A unit cube of `law` (keyword line and data line), top pulled to 150 % and back.
+    fn cube(law: &str) -> String {
+        format!("*HEADING\nhyperelastic-order test\n*PARAMETER\nC10 = 0.4\nC01 = 0.1\n*NODE, NSET=ALL\n1, 0., 0., 0.\n2, 1., 0., 0.\n3, 1., 1., 0.\n4, 0., 1., 0.\n5, 0., 0., 1.\n6, 1., 0., 1.\n7, 1., 1., 1.\n8, 0., 1., 1.\n*ELEMENT, TYPE=C3D8H, ELSET=CUBE\n1, 1, 2, 3, 4, 5, 6, 7, 8\n*NSET, NSET=BOTTOM\n1, 2, 3, 4\n*NSET, NSET=TOP\n5, 6, 7, 8\n*NSET, NSET=TIP\n7\n*NSET, NSET=XMIN\n1, 4, 5, 8\n*NSET, NSET=YMIN\n1, 2, 5, 6\n*MATERIAL, NAME=RUBBER\n{law}\n*SOLID SECTION, ELSET=CUBE, MATERIAL=RUBBER\n*AMPLITUDE, NAME=PULL\n0., 0., 0.5, 1.5, 1.0, 0.\n*BOUNDARY\nXMIN, 1, 1\nYMIN, 2, 2\nBOTTOM, 3, 3\n*STEP, NAME=TEST, NLGEOM, INC=100000\n*STATIC, DIRECT\n0.025, 1.0\n*BOUNDARY, AMPLITUDE=PULL\nTOP, 3, 3, 1.0\n*OUTPUT, HISTORY, FREQUENCY=1\n*NODE OUTPUT, NSET=TOP\nRF3\n*NODE OUTPUT, NSET=TIP\nU3\n*END STEP\n")
+    }
+
+    /// The augmented deck's text and its RF3@TOP by the point driver, with `set`.
+    fn offered(law: &str, dir: &std::path::Path, set: &[(&str, &str)]) -> (String, Vec<f64>) {
+        let base = dir.join("base.inp");
+        std::fs::write(&base, cube(law)).unwrap();
+        let (deck, model, diags) = crate::load(&base, &ReadOptions::default());
+        assert!(!diags.has_errors());
+        let target = Target::new(&deck, &model, 0);
+        let evidence = Evidence {
+            period: 1.0,
+            hold: None,
+            loop_ratio: 0.0,
+            stress: 1.0,
+            strain: 0.75,
+            drive_amplitude: Some(0.75),
+        };
+        let Offer::Augment(a) = super::HyperelasticOrder.augment(&target, &evidence) else {
+            panic!("not offered for {law}")
+        };
+        let text = crate::diagnose::augmented_text(&deck, &[a], "RUBBER", &[]).unwrap();
+        let path = dir.join("augmented.inp");
+        std::fs::write(&path, &text).unwrap();
+        let overrides = set
+            .iter()
+            .map(|(k, v)| (k.to_string(), v.to_string()))
+            .collect();
+        let (_, model, diags) = crate::load(&path, &ReadOptions { overrides });
+        assert!(!diags.has_errors(), "{text}");
+        (text, rf3(&model))
+    }
+
+    fn rf3(model: &crate::model::Model) -> Vec<f64> {
+        let test = crate::calibrate::homogeneous::HomogeneousTest::recognise(model, None).unwrap();
+        let material =
+            crate::material::registry::build(&model.materials.list[test.material]).unwrap();
+        let history = crate::point::drive(material.as_ref(), &test.program).unwrap();
+        test.series(&history, "RF3@TOP").unwrap()
+    }
+
+    /// Requirement: a MOONEY-RIVLIN deck is upgraded to POLYNOMIAL, N=2 in place: the
+    /// user's `<C10>, <C01>` and D1 stay where they were, C20, C11, C02 are the new
+    /// constants (addresses 3, 4, 5 of the data line), and with them zero the upgraded law
+    /// is the Mooney-Rivlin law (point-driver force to 1e-12 of its peak); a NEO HOOKE
+    /// deck still becomes YEOH.
+    #[test]
+    fn mooney_rivlin_becomes_a_second_order_polynomial() {
+        let dir = tempfile::tempdir().unwrap();
+        let law = "*HYPERELASTIC, MOONEY-RIVLIN\n<C10>, <C01>, 1e-3";
+        let (text, upgraded) = offered(law, dir.path(), &[]);
+        assert!(
+            text.contains("*HYPERELASTIC, POLYNOMIAL, N=2\n<C10>, <C01>, "),
+            "{text}"
+        );
+        assert!(text.contains(", 1e-3, 0.\n"), "{text}");
+        // The new constants at zero: the deck's data line rewritten by hand.
+        let zero = text.replace(
+            &text[text.find("<C10>, <C01>, ").unwrap()..text.find(", 1e-3, 0.").unwrap()],
+            "<C10>, <C01>, 0., 0., 0.",
+        );
+        let path = dir.path().join("zero.inp");
+        std::fs::write(&path, &zero).unwrap();
+        let (_, model, diags) = crate::load(&path, &ReadOptions::default());
+        assert!(!diags.has_errors(), "{zero}");
+        match &model.materials.list[0].hyperelastic.as_ref().unwrap().form {
+            HyperelasticForm::Polynomial { terms, d } => {
+                assert_eq!(terms.len(), 5);
+                assert_eq!(terms[0].c.value, 0.4);
+                assert_eq!(terms[1].c.value, 0.1);
+                assert_eq!(d[0].value, 1e-3);
+            }
+            other => panic!("{other:?}"),
+        }
+        let polynomial = rf3(&model);
+        let path = dir.path().join("mooney.inp");
+        std::fs::write(&path, cube(law)).unwrap();
+        let (_, model, _) = crate::load(&path, &ReadOptions::default());
+        let mooney = rf3(&model);
+        let peak = mooney.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        assert!(peak > 0.1, "{peak}");
+        let worst = mooney
+            .iter()
+            .zip(&polynomial)
+            .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+        assert!(worst <= 1e-12 * peak, "{worst} of {peak}");
+        // The offered start values differ from zero by a little only.
+        assert_eq!(upgraded.len(), mooney.len());
+        let (text, _) = offered("*HYPERELASTIC, NEO HOOKE\n<C10>, 1e-3", dir.path(), &[]);
+        assert!(text.contains("*HYPERELASTIC, YEOH\n<C10>, "), "{text}");
+    }
+
+    /// Requirement: a NEO HOOKE deck with `<C10>` is offered ARRUDA-BOYCE as a second
+    /// form: μ written as the derived `*PARAMETER mu_arruda_boyce = 2 * C10` before the
+    /// `*MATERIAL` line, λ_m the new constant (address 2), D1 kept; the deck reads, μ is
+    /// 2 C10, and at a large λ_m (1000) the law is neo-Hooke's (point-driver force to
+    /// 1e-4 of the peak at 150 %: the series' next term is 3/(5 λ_m²) ≈ 1e-6 there).
+    /// A deck whose C10 is a number is not offered the form.
+    #[test]
+    fn neo_hooke_is_also_offered_arruda_boyce() {
+        let dir = tempfile::tempdir().unwrap();
+        let law = "*HYPERELASTIC, NEO HOOKE\n<C10>, 1e-3";
+        let base = dir.path().join("base.inp");
+        std::fs::write(&base, cube(law)).unwrap();
+        let (deck, model, _) = crate::load(&base, &ReadOptions::default());
+        let target = Target::new(&deck, &model, 0);
+        let evidence = Evidence {
+            period: 1.0,
+            hold: None,
+            loop_ratio: 0.0,
+            stress: 1.0,
+            strain: 0.75,
+            drive_amplitude: Some(0.75),
+        };
+        let forms = super::HyperelasticOrder.alternatives(&target, &evidence);
+        assert_eq!(forms.len(), 2);
+        let Offer::Augment(a) = &forms[1] else {
+            panic!("{:?}", forms[1])
+        };
+        assert_eq!(a.constants.len(), 1);
+        assert_eq!(a.constants[0].address, "RUBBER.HYPERELASTIC.2");
+        let text =
+            crate::diagnose::augmented_text(&deck, std::slice::from_ref(a), "RUBBER", &[]).unwrap();
+        assert!(
+            text.contains("*PARAMETER\nmu_arruda_boyce = 2 * C10\n*MATERIAL, NAME=RUBBER\n*HYPERELASTIC, ARRUDA-BOYCE\n<mu_arruda_boyce>, "),
+            "{text}"
+        );
+        let large = text.replace(
+            &text[text.find("<mu_arruda_boyce>, ").unwrap()..text.find(", 1e-3").unwrap()],
+            "<mu_arruda_boyce>, 1000.",
+        );
+        let path = dir.path().join("ab.inp");
+        std::fs::write(&path, &large).unwrap();
+        let (_, model, diags) = crate::load(&path, &ReadOptions::default());
+        assert!(!diags.has_errors(), "{large}");
+        match &model.materials.list[0].hyperelastic.as_ref().unwrap().form {
+            HyperelasticForm::ArrudaBoyce { mu, lambda_m, d } => {
+                assert!((mu.value - 0.8).abs() < 1e-15, "{}", mu.value);
+                assert_eq!(lambda_m.value, 1000.0);
+                assert_eq!(d.value, 1e-3);
+            }
+            other => panic!("{other:?}"),
+        }
+        let ab = rf3(&model);
+        let neo = rf3(&crate::load(&base, &ReadOptions::default()).1);
+        let peak = neo.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        let worst = neo
+            .iter()
+            .zip(&ab)
+            .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+        assert!(worst <= 1e-4 * peak, "{worst} of {peak}");
+        // C10 written as a number: only the polynomial form.
+        let numeric = dir.path().join("numeric.inp");
+        std::fs::write(&numeric, cube("*HYPERELASTIC, NEO HOOKE\n0.4, 1e-3")).unwrap();
+        let (deck, model, _) = crate::load(&numeric, &ReadOptions::default());
+        let target = Target::new(&deck, &model, 0);
+        assert_eq!(
+            super::HyperelasticOrder
+                .alternatives(&target, &evidence)
+                .len(),
+            1
+        );
+    }
 
     /// Requirement: the bounds of C20 and C30 follow the largest recorded strain (hand
     /// values): Treloar's λ = 7.6 (Ī₁ − 3 = 55.02) gives 3 C10/55.02 and 3 C10/55.02²; a

@@ -315,6 +315,14 @@ pub trait Candidate: Sync {
     fn signature(&self) -> &'static str;
     /// The augmentation of `target`'s deck, with start values from `evidence`.
     fn augment(&self, target: &Target, evidence: &Evidence) -> Offer;
+    /// Every form of the physics worth fitting for this deck, the first [`Self::augment`]:
+    /// the engine fits each and keeps the one with the lowest BIC on the fit data as the
+    /// candidate's hypothesis (the other forms' figures in its summary). Most candidates
+    /// have one form; `hyperelastic-order` offers the higher-order polynomial and
+    /// Arruda–Boyce.
+    fn alternatives(&self, target: &Target, evidence: &Evidence) -> Vec<Offer> {
+        vec![self.augment(target, evidence)]
+    }
 }
 
 /// Every candidate, in report order.
