@@ -278,32 +278,53 @@ mod tests {
         format!("*HEADING\nhyperelastic-order test\n*PARAMETER\nC10 = 0.4\nC01 = 0.1\n*NODE, NSET=ALL\n1, 0., 0., 0.\n2, 1., 0., 0.\n3, 1., 1., 0.\n4, 0., 1., 0.\n5, 0., 0., 1.\n6, 1., 0., 1.\n7, 1., 1., 1.\n8, 0., 1., 1.\n*ELEMENT, TYPE=C3D8H, ELSET=CUBE\n1, 1, 2, 3, 4, 5, 6, 7, 8\n*NSET, NSET=BOTTOM\n1, 2, 3, 4\n*NSET, NSET=TOP\n5, 6, 7, 8\n*NSET, NSET=TIP\n7\n*NSET, NSET=XMIN\n1, 4, 5, 8\n*NSET, NSET=YMIN\n1, 2, 5, 6\n*MATERIAL, NAME=RUBBER\n{law}\n*SOLID SECTION, ELSET=CUBE, MATERIAL=RUBBER\n*AMPLITUDE, NAME=PULL\n0., 0., 0.5, 1.5, 1.0, 0.\n*BOUNDARY\nXMIN, 1, 1\nYMIN, 2, 2\nBOTTOM, 3, 3\n*STEP, NAME=TEST, NLGEOM, INC=100000\n*STATIC, DIRECT\n0.025, 1.0\n*BOUNDARY, AMPLITUDE=PULL\nTOP, 3, 3, 1.0\n*OUTPUT, HISTORY, FREQUENCY=1\n*NODE OUTPUT, NSET=TOP\nRF3\n*NODE OUTPUT, NSET=TIP\nU3\n*END STEP\n")
     }
 
-    /// The augmented deck's text and its RF3@TOP by the point driver, with `set`.
-    fn offered(law: &str, dir: &std::path::Path, set: &[(&str, &str)]) -> (String, Vec<f64>) {
-        let base = dir.join("base.inp");
-        std::fs::write(&base, cube(law)).unwrap();
-        let (deck, model, diags) = crate::load(&base, &ReadOptions::default());
-        assert!(!diags.has_errors());
-        let target = Target::new(&deck, &model, 0);
-        let evidence = Evidence {
+    /// A test to 150 % nominal strain (the strain scale is half the drive's range).
+    fn evidence() -> Evidence {
+        Evidence {
             period: 1.0,
             hold: None,
             loop_ratio: 0.0,
             stress: 1.0,
             strain: 0.75,
             drive_amplitude: Some(0.75),
-        };
+        }
+    }
+
+    /// `text` with the part from `from` up to `to` replaced by `with`, written as `name`
+    /// in `dir` and read: the text and the model.
+    fn edited(
+        dir: &std::path::Path,
+        name: &str,
+        text: &str,
+        (from, to): (&str, &str),
+        with: &str,
+    ) -> (String, crate::model::Model) {
+        let changed = text.replace(
+            &text[text.find(from).unwrap()..text.find(to).unwrap()],
+            with,
+        );
+        let path = dir.join(name);
+        std::fs::write(&path, &changed).unwrap();
+        let (_, model, diags) = crate::load(&path, &ReadOptions::default());
+        assert!(!diags.has_errors(), "{changed}");
+        (changed, model)
+    }
+
+    /// The augmented deck's text and its RF3@TOP by the point driver.
+    fn offered(law: &str, dir: &std::path::Path) -> (String, Vec<f64>) {
+        let base = dir.join("base.inp");
+        std::fs::write(&base, cube(law)).unwrap();
+        let (deck, model, diags) = crate::load(&base, &ReadOptions::default());
+        assert!(!diags.has_errors());
+        let target = Target::new(&deck, &model, 0);
+        let evidence = evidence();
         let Offer::Augment(a) = super::HyperelasticOrder.augment(&target, &evidence) else {
             panic!("not offered for {law}")
         };
         let text = crate::diagnose::augmented_text(&deck, &[a], "RUBBER", &[]).unwrap();
         let path = dir.join("augmented.inp");
         std::fs::write(&path, &text).unwrap();
-        let overrides = set
-            .iter()
-            .map(|(k, v)| (k.to_string(), v.to_string()))
-            .collect();
-        let (_, model, diags) = crate::load(&path, &ReadOptions { overrides });
+        let (_, model, diags) = crate::load(&path, &ReadOptions::default());
         assert!(!diags.has_errors(), "{text}");
         (text, rf3(&model))
     }
@@ -325,21 +346,20 @@ mod tests {
     fn mooney_rivlin_becomes_a_second_order_polynomial() {
         let dir = tempfile::tempdir().unwrap();
         let law = "*HYPERELASTIC, MOONEY-RIVLIN\n<C10>, <C01>, 1e-3";
-        let (text, upgraded) = offered(law, dir.path(), &[]);
+        let (text, upgraded) = offered(law, dir.path());
         assert!(
             text.contains("*HYPERELASTIC, POLYNOMIAL, N=2\n<C10>, <C01>, "),
             "{text}"
         );
         assert!(text.contains(", 1e-3, 0.\n"), "{text}");
         // The new constants at zero: the deck's data line rewritten by hand.
-        let zero = text.replace(
-            &text[text.find("<C10>, <C01>, ").unwrap()..text.find(", 1e-3, 0.").unwrap()],
+        let (_, model) = edited(
+            dir.path(),
+            "zero.inp",
+            &text,
+            ("<C10>, <C01>, ", ", 1e-3, 0."),
             "<C10>, <C01>, 0., 0., 0.",
         );
-        let path = dir.path().join("zero.inp");
-        std::fs::write(&path, &zero).unwrap();
-        let (_, model, diags) = crate::load(&path, &ReadOptions::default());
-        assert!(!diags.has_errors(), "{zero}");
         match &model.materials.list[0].hyperelastic.as_ref().unwrap().form {
             HyperelasticForm::Polynomial { terms, d } => {
                 assert_eq!(terms.len(), 5);
@@ -363,7 +383,7 @@ mod tests {
         assert!(worst <= 1e-12 * peak, "{worst} of {peak}");
         // The offered start values differ from zero by a little only.
         assert_eq!(upgraded.len(), mooney.len());
-        let (text, _) = offered("*HYPERELASTIC, NEO HOOKE\n<C10>, 1e-3", dir.path(), &[]);
+        let (text, _) = offered("*HYPERELASTIC, NEO HOOKE\n<C10>, 1e-3", dir.path());
         assert!(text.contains("*HYPERELASTIC, YEOH\n<C10>, "), "{text}");
     }
 
@@ -381,14 +401,7 @@ mod tests {
         std::fs::write(&base, cube(law)).unwrap();
         let (deck, model, _) = crate::load(&base, &ReadOptions::default());
         let target = Target::new(&deck, &model, 0);
-        let evidence = Evidence {
-            period: 1.0,
-            hold: None,
-            loop_ratio: 0.0,
-            stress: 1.0,
-            strain: 0.75,
-            drive_amplitude: Some(0.75),
-        };
+        let evidence = evidence();
         let forms = super::HyperelasticOrder.alternatives(&target, &evidence);
         assert_eq!(forms.len(), 2);
         let Offer::Augment(a) = &forms[1] else {
@@ -402,14 +415,13 @@ mod tests {
             text.contains("*PARAMETER\nmu_arruda_boyce = 2 * C10\n*MATERIAL, NAME=RUBBER\n*HYPERELASTIC, ARRUDA-BOYCE\n<mu_arruda_boyce>, "),
             "{text}"
         );
-        let large = text.replace(
-            &text[text.find("<mu_arruda_boyce>, ").unwrap()..text.find(", 1e-3").unwrap()],
+        let (_, model) = edited(
+            dir.path(),
+            "ab.inp",
+            &text,
+            ("<mu_arruda_boyce>, ", ", 1e-3"),
             "<mu_arruda_boyce>, 1000.",
         );
-        let path = dir.path().join("ab.inp");
-        std::fs::write(&path, &large).unwrap();
-        let (_, model, diags) = crate::load(&path, &ReadOptions::default());
-        assert!(!diags.has_errors(), "{large}");
         match &model.materials.list[0].hyperelastic.as_ref().unwrap().form {
             HyperelasticForm::ArrudaBoyce { mu, lambda_m, d } => {
                 assert!((mu.value - 0.8).abs() < 1e-15, "{}", mu.value);
