@@ -195,10 +195,11 @@ impl ReducedPolynomial {
             .rposition(|&c| c != 0.0)
             .map_or(0, |k| k + 1);
         let n = batch.len.min(BATCH_POINTS);
-        if batch.jacobian[..n]
+        // One pass without branches (`any` stops at the first hit, which keeps it scalar).
+        let outside = batch.jacobian[..n]
             .iter()
-            .any(|&j| !(j > 0.0 && j.is_finite()))
-        {
+            .fold(false, |bad, &j| bad | !(j > 0.0 && j.is_finite()));
+        if outside {
             // Outside the cube root's range the point-by-point path gives the same answer.
             for p in 0..n {
                 let [b00, b11, b22, b01, b02, b12] = batch.left_cauchy_green(p);

@@ -31,9 +31,11 @@
     reason = "index loops over lanes and tensor indices mirror the formulas and vectorise"
 )]
 
+#[cfg(doc)]
+use super::forces::largest_face_squared;
 use super::forces::{
-    largest_face_squared, rate_terms, ElementDynamics, Evaluation, ForceFailure, ForceSummary,
-    MeanElement, ReducedElement,
+    rate_terms, ElementDynamics, Evaluation, ForceFailure, ForceSummary, MeanElement,
+    ReducedElement,
 };
 use crate::analysis::system::System;
 use crate::element::ElementError;
@@ -41,7 +43,6 @@ use crate::material::batch::{KirchhoffBatch, PointFailure, StateBatch, BATCH_POI
 #[cfg(target_arch = "x86_64")]
 use crate::material::instruction_set::{self, InstructionSet};
 use crate::material::Material;
-use nalgebra::Matrix3;
 
 /// Elements per block: two AVX2 registers of f64 per quantity.
 pub const LANES: usize = 8;
@@ -177,8 +178,87 @@ fn cofactor_lanes<const N: usize>(f: &[[f64; N]; 9]) -> [[f64; N]; 9] {
 /// Full Voigt index (11, 22, 33, 12, 13, 23) of the symmetric component (i, j).
 const SYMMETRIC: [[usize; 3]; 3] = [[0, 3, 4], [3, 1, 5], [4, 5, 2]];
 
-fn matrix_of<const N: usize>(a: &[[f64; N]; 9], l: usize) -> Matrix3<f64> {
-    Matrix3::from_fn(|i, j| a[3 * i + j][l])
+/// True when some J is not positive and finite: one pass over the lanes without branches
+/// (the caller then looks for the element).
+#[inline(always)]
+fn any_not_positive(jacobian: &[f64]) -> bool {
+    jacobian
+        .iter()
+        .fold(false, |bad, &j| bad | !(j > 0.0 && j.is_finite()))
+}
+
+/// [`largest_face_squared`] across the lanes: the largest current face area squared of
+/// each lane's element from cof F̄ by lanes and the mean reference area vectors.
+#[inline(always)]
+fn largest_faces_squared<const N: usize>(
+    cof: &[[f64; N]; 9],
+    faces: &[[[f64; 3]; 3]; N],
+) -> [f64; N] {
+    let mut largest = [0.0f64; N];
+    for face in 0..3 {
+        for l in 0..N {
+            let a = &faces[l][face];
+            let mut s = 0.0;
+            for i in 0..3 {
+                let c = cof[3 * i][l] * a[0] + cof[3 * i + 1][l] * a[1] + cof[3 * i + 2][l] * a[2];
+                s += c * c;
+            }
+            largest[l] = largest[l].max(s);
+        }
+    }
+    largest
+}
+
+/// The rate terms of every lane ([`rate_terms`]): bulk-viscosity stress q, element stable
+/// increment and bulk-viscosity dissipation.
+struct LaneRates<const N: usize> {
+    viscous_stress: [f64; N],
+    increment: [f64; N],
+    dissipation: [f64; N],
+}
+
+/// [`rate_terms`] for all lanes (the free lanes of a partly filled block too: their
+/// dynamics are a copy that nothing reads), in one loop of fixed length.
+#[inline(always)]
+fn rate_terms_lanes<const N: usize>(
+    dynamics: &mut [ElementDynamics; N],
+    ratio: &[f64; N],
+    length: &[f64; N],
+    volume: &[f64; N],
+    evaluation: &Evaluation<'_>,
+) -> LaneRates<N> {
+    let mut rates = LaneRates {
+        viscous_stress: [0.0; N],
+        increment: [0.0; N],
+        dissipation: [0.0; N],
+    };
+    for l in 0..N {
+        let (q, increment, dissipation) =
+            rate_terms(&mut dynamics[l], ratio[l], length[l], volume[l], evaluation);
+        rates.viscous_stress[l] = q;
+        rates.increment[l] = increment;
+        rates.dissipation[l] = dissipation;
+    }
+    rates
+}
+
+/// Adds q to the lanes' pressure, and the used lanes' stable increments and dissipation
+/// (in lane order) to the summary.
+#[inline(always)]
+fn add_rates<const N: usize>(
+    instances: &[u32; N],
+    len: usize,
+    rates: &LaneRates<N>,
+    pressure: &mut [f64; N],
+    summary: &mut ForceSummary,
+) {
+    for l in 0..N {
+        pressure[l] += rates.viscous_stress[l];
+    }
+    for l in 0..len {
+        summary.element(instances[l], rates.increment[l]);
+        summary.viscous_dissipation += rates.dissipation[l];
+    }
 }
 
 /// The nodal displacements of a block by lane, `[component][node][lane]`.
@@ -353,15 +433,17 @@ impl ReducedBlock {
         for l in 0..LANES {
             det[l] = f[0][l] * cof[0][l] + f[1][l] * cof[1][l] + f[2][l] * cof[2][l];
         }
-        for l in 0..self.len {
-            if !(det[l] > 0.0 && det[l].is_finite()) {
-                return Err(ForceFailure {
-                    instance: self.instances[l],
-                    error: ElementError::Inverted {
-                        point: 1,
-                        det: det[l],
-                    },
-                });
+        if any_not_positive(&det) {
+            for l in 0..self.len {
+                if !(det[l] > 0.0 && det[l].is_finite()) {
+                    return Err(ForceFailure {
+                        instance: self.instances[l],
+                        error: ElementError::Inverted {
+                            point: 1,
+                            det: det[l],
+                        },
+                    });
+                }
             }
         }
         batch.len = LANES;
@@ -386,22 +468,15 @@ impl ReducedBlock {
                 summary.creep_dissipation += state.values.dissipated[l] * self.volume[l];
             }
         }
-        // Rate terms per element: stable increment and bulk viscosity.
-        let mut pressure = du_dj;
-        for l in 0..self.len {
-            let length = det[l] * self.volume[l]
-                / largest_face_squared(&matrix_of(&cof, l), &self.faces[l]).sqrt();
-            let (q, increment, dissipation) = rate_terms(
-                &mut self.dynamics[l],
-                det[l],
-                length,
-                self.volume[l],
-                evaluation,
-            );
-            summary.element(self.instances[l], increment);
-            summary.viscous_dissipation += dissipation;
-            pressure[l] += q;
+        // Rate terms across the lanes: stable increment and bulk viscosity.
+        let faces = largest_faces_squared(&cof, &self.faces);
+        let mut length = [0.0f64; LANES];
+        for l in 0..LANES {
+            length[l] = det[l] * self.volume[l] / faces[l].sqrt();
         }
+        let mut pressure = du_dj;
+        let rates = rate_terms_lanes(&mut self.dynamics, &det, &length, &self.volume, evaluation);
+        add_rates(&self.instances, self.len, &rates, &mut pressure, summary);
         // σ = τ_iso/J + (U' + q) I, then m = [V σ cof F | k q].
         let mut m = [[[0.0f64; LANES]; 7]; 3];
         for i in 0..3 {
@@ -549,7 +624,6 @@ impl MeanBlock {
         let u = evaluation.displacement;
         let ue = gather(u, &self.nodes);
         // F, cof F and J at the 8 points; batch lane q L + l is point q of element l.
-        let mut cofactors = [[[0.0f64; L]; 9]; 8];
         let mut current = [0.0f64; L];
         let mut mean_cof = [[0.0f64; L]; 9];
         for q in 0..8 {
@@ -577,16 +651,17 @@ impl MeanBlock {
                 }
                 batch.deformation[k][q * L..(q + 1) * L].copy_from_slice(&f[k]);
             }
-            cofactors[q] = cof;
         }
-        for l in 0..self.len {
-            for q in 0..8 {
-                let det = batch.jacobian[q * L + l];
-                if !(det > 0.0 && det.is_finite()) {
-                    return Err(ForceFailure {
-                        instance: self.instances[l],
-                        error: ElementError::Inverted { point: q + 1, det },
-                    });
+        if any_not_positive(&batch.jacobian[..8 * L]) {
+            for l in 0..self.len {
+                for q in 0..8 {
+                    let det = batch.jacobian[q * L + l];
+                    if !(det > 0.0 && det.is_finite()) {
+                        return Err(ForceFailure {
+                            instance: self.instances[l],
+                            error: ElementError::Inverted { point: q + 1, det },
+                        });
+                    }
                 }
             }
         }
@@ -616,42 +691,53 @@ impl MeanBlock {
             }
         }
         let mut pressure = du_dj;
-        for l in 0..self.len {
-            let mut mean = Matrix3::zeros();
-            for i in 0..3 {
-                for k in 0..3 {
-                    mean[(i, k)] = mean_cof[3 * i + k][l] / self.volume[l];
-                }
+        for k in 0..9 {
+            for l in 0..L {
+                mean_cof[k][l] /= self.volume[l];
             }
-            let length = current[l] / largest_face_squared(&mean, &self.faces[l]).sqrt();
-            let (q, increment, dissipation) = rate_terms(
-                &mut self.dynamics[l],
-                ratio[l],
-                length,
-                self.volume[l],
-                evaluation,
-            );
-            summary.element(self.instances[l], increment);
-            summary.viscous_dissipation += dissipation;
-            pressure[l] += q;
         }
+        let faces = largest_faces_squared(&mean_cof, &self.faces);
+        let mut length = [0.0f64; L];
+        for l in 0..L {
+            length[l] = current[l] / faces[l].sqrt();
+        }
+        let rates = rate_terms_lanes(
+            &mut self.dynamics,
+            &ratio,
+            &length,
+            &self.volume,
+            evaluation,
+        );
+        add_rates(&self.instances, self.len, &rates, &mut pressure, summary);
         let mut fe = [[[0.0f64; L]; 8]; 3];
         for q in 0..8 {
-            let cof = &cofactors[q];
-            // dV P = dV σ cof F, σ = τ_iso/J + (U'(θ̄) + q) I.
+            // cof F again from the batch's F (cheaper than keeping the 8 points' cofactors).
+            let mut f = [[0.0f64; L]; 9];
+            for k in 0..9 {
+                for l in 0..L {
+                    f[k][l] = batch.deformation[k][q * L + l];
+                }
+            }
+            let cof = cofactor_lanes(&f);
+            // σ = τ_iso/J + (U'(θ̄) + q) I, then dV P = dV σ cof F.
+            let mut sigma = [[0.0f64; L]; 6];
+            for v in 0..6 {
+                for l in 0..L {
+                    let point = q * L + l;
+                    let inverse_j = 1.0 / batch.jacobian[point];
+                    sigma[v][l] = batch.stress[v][point] * inverse_j;
+                    if v < 3 {
+                        sigma[v][l] += pressure[l];
+                    }
+                }
+            }
             let mut p = [[0.0f64; L]; 9];
             for i in 0..3 {
                 for k in 0..3 {
                     for l in 0..L {
-                        let point = q * L + l;
-                        let inverse_j = 1.0 / batch.jacobian[point];
                         let mut s = 0.0;
                         for j in 0..3 {
-                            let mut sigma = batch.stress[SYMMETRIC[i][j]][point] * inverse_j;
-                            if i == j {
-                                sigma += pressure[l];
-                            }
-                            s += sigma * cof[3 * j + k][l];
+                            s += sigma[SYMMETRIC[i][j]][l] * cof[3 * j + k][l];
                         }
                         p[3 * i + k][l] = self.point_volumes[q][l] * s;
                     }
