@@ -82,8 +82,12 @@ pub fn ln(x: f64) -> f64 {
     e * LN2_HIGH + (2.0 * s * series + e * LN2_LOW)
 }
 
-/// Cyclic Jacobi sweeps before the convergence check of [`symmetric_eigen`] starts.
-const FIRST_SWEEPS: usize = 3;
+/// Cyclic Jacobi sweeps before the convergence check of [`symmetric_eigen`] starts: none.
+/// The check (six products per lane) is far cheaper than a sweep (three rotations), and a
+/// matrix already diagonal to the test's 1e-17 (b_e^tr of a point at rest, or of an element
+/// strained along its axes) needs no rotation at all; a further rotation would change the
+/// results below rounding only (t ≈ a_pq / (a_qq − a_pp) ≤ 1e-17).
+const FIRST_SWEEPS: usize = 0;
 /// Sweeps at most (Jacobi converges quadratically; 3 × 3 matrices need 4 to 6).
 const MAX_SWEEPS: usize = 12;
 
@@ -94,7 +98,7 @@ const MAX_SWEEPS: usize = 12;
 /// `[i][l]` and the eigenvectors as columns, `vectors[3 r + i][l]` = component r of vector i.
 ///
 /// Fixed rotations without branches in the lanes; the sweeps stop when every lane's
-/// off-diagonal part is below 1e-17 of its diagonal (relative), checked once per sweep.
+/// off-diagonal part is below 1e-17 of its diagonal (relative), checked before each sweep.
 /// Jacobi is accurate for clustered eigenvalues too (the rotations are orthogonal to
 /// rounding), which the closed-form (trigonometric) solution is not.
 #[inline(always)]
