@@ -5,7 +5,7 @@
 //!
 //! | name | augmentation | signature it explains |
 //! | --- | --- | --- |
-//! | `hyperelastic-order` | NEO HOOKE → YEOH (C20, C30 free) | error growing with strain, same on loading and unloading |
+//! | `hyperelastic-order` | NEO HOOKE → YEOH (C20, C30 free) or ARRUDA-BOYCE (λ_m free), MOONEY-RIVLIN → POLYNOMIAL N=2 (C20, C11, C02 free); the form with the lowest BIC kept | error growing with strain, same on loading and unloading |
 //! | `hysteresis` | `*HYSTERESIS` (Bergström–Boyce; S, A free) | loop area growing with amplitude, weak in rate |
 //! | `viscoelastic` | `*VISCOELASTIC, TIME=PRONY` (g₁, τ₁ free) | loop area peaking at a frequency; relaxation at holds |
 //! | `mullins` | `*MULLINS EFFECT` (Ogden–Roxburgh; r, m free) | first loading stiffer than later cycles |
