@@ -73,6 +73,16 @@ impl Inertia<'_> {
         }
     }
 
+    /// u₀, v₀, a₀ of `dof` at the start of the increment.
+    fn start_of(&self, dof: usize) -> (f64, f64, f64) {
+        let (n, i) = (dof / 3, dof % 3);
+        (
+            self.displacement[n][i],
+            self.velocity[n][i],
+            self.acceleration[n][i],
+        )
+    }
+
     /// The displacement u₁ of `dof` that makes its velocity (`TYPE=VELOCITY`) or
     /// acceleration (`TYPE=ACCELERATION`) at the end of the increment equal `value`, by the
     /// Newmark relations: a₁ = (v₁ − v₀ − Δt(1 − γ)a₀)/(γΔt) for a velocity, then
@@ -85,12 +95,7 @@ impl Inertia<'_> {
         value: f64,
         dt: f64,
     ) -> f64 {
-        let (n, i) = (dof / 3, dof % 3);
-        let (u0, v0, a0) = (
-            self.displacement[n][i],
-            self.velocity[n][i],
-            self.acceleration[n][i],
-        );
+        let (u0, v0, a0) = self.start_of(dof);
         match self.settings.integrator {
             TimeIntegrator::Hht { beta, gamma, .. } => {
                 let a1 = match kind {
@@ -124,14 +129,23 @@ impl Inertia<'_> {
         }
     }
 
+    /// The predictor of `dof` for an increment `dt`: the end displacement of the Newmark
+    /// relations with a₁ = a₀, u₁ = u₀ + Δt v₀ + ½ Δt² a₀ (backward Euler: u₀ + Δt (v₀ +
+    /// Δt a₀)). One order better than extrapolating the last displacement increment
+    /// (error O(Δt³) against O(Δt²) for a smooth motion), which in a dynamic step of a
+    /// smoothly accelerating boundary leaves the first iterate's largest residual at the
+    /// boundary layer (measured on the n = 20 block, docs/dynamics.md "Session 16").
+    pub fn predicted_displacement(&self, dof: usize, dt: f64) -> f64 {
+        let (u0, v0, a0) = self.start_of(dof);
+        match self.settings.integrator {
+            TimeIntegrator::Hht { .. } => u0 + dt * v0 + 0.5 * dt * dt * a0,
+            TimeIntegrator::BackwardEuler => u0 + dt * (v0 + dt * a0),
+        }
+    }
+
     /// Velocity and acceleration of `dof` at the end of the increment for displacement `u1`.
     pub fn rates(&self, dof: usize, u1: f64, dt: f64) -> (f64, f64) {
-        let (n, i) = (dof / 3, dof % 3);
-        let (u0, v0, a0) = (
-            self.displacement[n][i],
-            self.velocity[n][i],
-            self.acceleration[n][i],
-        );
+        let (u0, v0, a0) = self.start_of(dof);
         match self.settings.integrator {
             TimeIntegrator::Hht { beta, gamma, .. } => {
                 let a1 = (u1 - u0 - dt * v0) / (beta * dt * dt) - (0.5 - beta) / beta * a0;
@@ -177,6 +191,9 @@ mod tests {
         };
         let (v, a) = inertia.rates(0, u1, dt);
         assert!((a - a1).abs() < 1e-9 && (v - v1).abs() < 1e-12, "{a} {v}");
+        // The predictor is the Newmark end displacement with a₁ = a₀.
+        let (_, a_predicted) = inertia.rates(0, inertia.predicted_displacement(0, dt), dt);
+        assert!((a_predicted - a0).abs() < 1e-9, "{a_predicted}");
         let h = 1e-7;
         let (_, ap) = inertia.rates(0, u1 + h, dt);
         assert!(((ap - a) / h - inertia.mass_factor(dt)).abs() < 1e-3 * inertia.mass_factor(dt));

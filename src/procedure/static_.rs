@@ -5,7 +5,8 @@
 //!
 //! Each increment:
 //! 1. predictor: the free dofs are extrapolated linearly from the previous increment
-//!    (`EXTRAPOLATION=LINEAR`, Abaqus's default), prescribed dofs keep their start values;
+//!    (`EXTRAPOLATION=LINEAR`, Abaqus's default; in a dynamic step the Newmark predictor
+//!    a₁ = a₀ instead), prescribed dofs keep their start values;
 //! 2. without extrapolation (first increment of a step, retries after a cut-back) the first
 //!    solve carries the prescribed increments d through the tangent (K_ff Δu_f = −r_f − K_fc d),
 //!    so that a displacement-driven step does not first squash the elements next to the
@@ -693,11 +694,17 @@ fn attempt_increment(
         [0, 1, 2].map(|i| weight_new * new[i] - weight_old * old[i])
     };
     if let Some((dt_prev, du_prev)) = extrapolate {
+        // Static: the last increment scaled to this one (EXTRAPOLATION=LINEAR). Dynamic:
+        // the Newmark predictor with a₁ = a₀ (Inertia::predicted_displacement).
         let ratio = dt / dt_prev;
         for (node, du) in du_prev.iter().enumerate() {
             for i in 0..3 {
-                if !fixed[3 * node + i] {
-                    u[node][i] += ratio * du[i];
+                let dof = 3 * node + i;
+                if !fixed[dof] {
+                    u[node][i] = match &inertia {
+                        Some(inertia) => inertia.predicted_displacement(dof, dt),
+                        None => u[node][i] + ratio * du[i],
+                    };
                 }
             }
         }
@@ -780,10 +787,24 @@ fn attempt_increment(
             }
         });
         let reuse_kernel = matches!(reform, Some(None));
-        if let Some(Some(why)) = reform {
-            reuse.statistics.reforms[why as usize] += 1;
-        }
-        let with_tangent = !reuse_kernel || system.contact.is_some();
+        let needs_tangent = !reuse_kernel || system.contact.is_some();
+        // An iterate that will most likely pass the convergence test is assembled without
+        // the tangent, which is thrown away when it passes; when it does not, the tangent is
+        // assembled at the same iterate before the solve (one residual assembly lost). The
+        // iterates are the same either way. Predicted: the last correction meets the
+        // correction test, so that the residual test decides. Not with contact (its
+        // evaluation keeps status history), rigid bodies with free dofs, fluid cavities or a
+        // running line search.
+        let check_first = needs_tangent
+            && iteration > 0
+            && search.is_none()
+            && system.contact.is_none()
+            && bodies.is_empty()
+            && system.cavities.is_empty()
+            && correction_max
+                <= controls.field.correction_ratio
+                    * increment_max_of(&u, &u_start, &fixed).max(f64::MIN_POSITIVE);
+        let with_tangent = needs_tangent && !check_first;
         if with_tangent {
             values.fill(0.0);
         }
@@ -928,10 +949,7 @@ fn attempt_increment(
                 .collect();
             curvature_failed = !reuse.bfgs.push(s, y);
         }
-        let increment_max = (0..n_dof)
-            .filter(|&d| !fixed[d])
-            .map(|d| (u[d / 3][d % 3] - u_start[d / 3][d % 3]).abs())
-            .fold(0.0, f64::max);
+        let increment_max = increment_max_of(&u, &u_start, &fixed);
         let norms = IterationNorms {
             residual_max,
             residual_dof,
@@ -1086,6 +1104,37 @@ fn attempt_increment(
             )));
         }
 
+        if let Some(Some(why)) = reform {
+            reuse.statistics.reforms[why as usize] += 1;
+        }
+        if check_first {
+            // The prediction failed: the tangent at the same iterate (the residual is the
+            // one just assembled).
+            values.fill(0.0);
+            let mut same_residual = vec![0.0; n_dof];
+            let assembly_start = std::time::Instant::now();
+            system
+                .assemble(
+                    &u_start,
+                    &u,
+                    dt,
+                    step_start_total + t_new,
+                    kinematics,
+                    Some(&mut values[..]),
+                    &mut same_residual,
+                    None,
+                )
+                .map_err(|f| element_failure(system, &f))?;
+            reuse.statistics.assembly_seconds += assembly_start.elapsed().as_secs_f64();
+            reuse.statistics.tangent_assemblies += 1;
+            if let Some(inertia) = &inertia {
+                let (current, _) = inertia.residual_weights();
+                values.iter_mut().for_each(|v| *v *= current);
+                inertia
+                    .mass
+                    .add_to(&system.plan.pattern, &mut values, inertia.mass_factor(dt));
+            }
+        }
         if reuse_kernel {
             // Quasi-Newton: the right-hand side on the kernel, fixed rows held.
             let mut rhs: Vec<f64> = (0..n_dof)
@@ -1303,6 +1352,16 @@ impl CorrectionSearch {
 }
 
 /// Σ a·b over the free dofs.
+/// Δu_max: the largest displacement increment of the attempt over the free dofs.
+fn increment_max_of(u: &[[f64; 3]], u_start: &[[f64; 3]], fixed: &[bool]) -> f64 {
+    fixed
+        .iter()
+        .enumerate()
+        .filter(|(_, &f)| !f)
+        .map(|(d, _)| (u[d / 3][d % 3] - u_start[d / 3][d % 3]).abs())
+        .fold(0.0, f64::max)
+}
+
 fn free_dot(a: &[f64], b: &[f64], fixed: &[bool]) -> f64 {
     a.iter()
         .zip(b)
