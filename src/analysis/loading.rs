@@ -376,7 +376,17 @@ impl<'m> StepLoading<'m> {
                         rigid_drives[b][active.dof as usize - 1] =
                             Some((bc, active.defined_in != Some(step)));
                     }
-                    continue;
+                    // The rotations of a discrete rigid body that is a contact master also
+                    // turn its faceted surface (below); everything else is the body's.
+                    let turns_a_surface = nodes.len() == 1
+                        && (4..=6).contains(&active.dof)
+                        && system
+                            .contact
+                            .as_ref()
+                            .is_some_and(|c| c.reference_nodes().contains(&nodes[0]));
+                    if !turns_a_surface {
+                        continue;
+                    }
                 }
             }
             if active.dof > 3 {

@@ -152,6 +152,55 @@ fn invert(m: &Mat3) -> Option<Mat3> {
     }))
 }
 
+/// The nodes of a `*RIGID BODY, ELSET=` (a discrete rigid body: Abaqus makes every node of
+/// the element set follow the reference node, "Defining rigid bodies"), each once, or None
+/// for a body without ELSET. Its elements must be rigid elements (R3D3, R3D4: no stiffness,
+/// no mass; the mass of the body is a `*MASS` on the reference node); deformable elements
+/// made rigid are refused.
+pub fn discrete_rigid_nodes(
+    model: &Model,
+    body: &crate::model::constraint::RigidBody,
+) -> Option<Result<Vec<u32>, Diagnostic>> {
+    let set = body.elset?;
+    let mesh = &model.mesh;
+    let mut nodes = Vec::new();
+    let mut seen = std::collections::HashSet::new();
+    for &e in &mesh.elsets.sets[set].members {
+        let ty = mesh.elements.types[e as usize];
+        if ty.family() != crate::model::element_type::Family::Rigid {
+            return Some(Err(Diagnostic::error(
+                "tread::run::not_supported",
+                format!(
+                    "not supported yet: *RIGID BODY, ELSET with a deformable element (element {} is a {}): only rigid elements R3D3 and R3D4 can form a discrete rigid body",
+                    mesh.elements.labels[e as usize],
+                    ty.name()
+                ),
+            )
+            .with_label(body.origin, "this rigid body")
+            .with_label(mesh.elements.origin[e as usize], "deformable element")
+            .with_help("mesh the rigid part with R3D3 / R3D4 elements, or tie its nodes with TIE NSET=")));
+        }
+        for &n in mesh.elements.nodes(e) {
+            if seen.insert(n) {
+                nodes.push(n);
+            }
+        }
+    }
+    Some(Ok(nodes))
+}
+
+/// The rigid elements of every `*RIGID BODY, ELSET=` (no stiffness, no mass: their nodes
+/// follow the body).
+pub fn discrete_rigid_elements(model: &Model) -> std::collections::HashSet<u32> {
+    model
+        .constraints
+        .rigid_bodies
+        .iter()
+        .filter_map(|b| b.elset)
+        .flat_map(|s| model.mesh.elsets.sets[s].members.iter().copied())
+        .collect()
+}
+
 /// One rigid body of the system.
 #[derive(Clone, Debug)]
 pub struct RigidBody {
@@ -206,7 +255,8 @@ impl RigidBodies {
         // (reference node, tied nodes, defining line) of every body, checked alike below.
         let mut definitions: Vec<(u32, Vec<u32>, Span)> = Vec::new();
         for body in &model.constraints.rigid_bodies {
-            if body.tie_nset.is_none() && body.pin_nset.is_none() {
+            let discrete = discrete_rigid_nodes(model, body);
+            if body.tie_nset.is_none() && body.pin_nset.is_none() && discrete.is_none() {
                 continue;
             }
             let Some(ref_node) = body.ref_node else {
@@ -220,7 +270,17 @@ impl RigidBodies {
                 );
                 continue;
             };
-            if body.elset.is_some() || body.analytical_surface.is_some() {
+            let discrete = match discrete {
+                Some(Ok(nodes)) => Some(nodes),
+                Some(Err(d)) => {
+                    errors.push(d);
+                    continue;
+                }
+                None => None,
+            };
+            if (discrete.is_some() && (body.tie_nset.is_some() || body.pin_nset.is_some()))
+                || body.analytical_surface.is_some()
+            {
                 errors.push(
                     Diagnostic::error(
                         "tread::run::not_supported",
@@ -244,7 +304,7 @@ impl RigidBodies {
                 );
                 continue;
             }
-            let mut tied = Vec::new();
+            let mut tied = discrete.unwrap_or_default();
             for set in [body.tie_nset, body.pin_nset].into_iter().flatten() {
                 for &n in &mesh.nsets.sets[set].members {
                     if !tied.contains(&n) {

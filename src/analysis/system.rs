@@ -314,6 +314,7 @@ impl<'m> System<'m> {
             }
         };
         let mut refused_membranes = std::collections::HashSet::new();
+        let discrete_rigid = super::rigid_body::discrete_rigid_elements(model);
         for e in 0..mesh.elements.len() as ElemIx {
             let ty = mesh.elements.types[e as usize];
             // *ROTARY INERTIA on a rigid-body reference node belongs to the body.
@@ -323,6 +324,11 @@ impl<'m> System<'m> {
             let origin = mesh.elements.origin[e as usize];
             let label = mesh.elements.labels[e as usize];
             if ty.family() == Family::Fluid && fluid_facets.contains(&e) {
+                continue;
+            }
+            // R3D3/R3D4 of a *RIGID BODY, ELSET= carry no stiffness and no mass: their nodes
+            // follow the body (analysis::rigid_body), their faces are contact masters.
+            if ty.family() == Family::Rigid && discrete_rigid.contains(&e) {
                 continue;
             }
             // A distributing coupling element only names the coupling's reference node

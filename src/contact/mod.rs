@@ -30,6 +30,7 @@
     reason = "index loops mirror the index notation of the formulas above"
 )]
 
+pub mod faceted;
 pub mod law;
 pub mod rigid;
 
@@ -103,7 +104,7 @@ pub struct Pair {
     /// `SLAVE-MASTER`, the history region of the pair's CFORCE, CAREA, CSTATUS.
     pub name: String,
     pub ref_node: u32,
-    pub surface: RigidSurface,
+    pub surface: MasterSurface,
     /// Penalty stiffness of hard contact (None: a law that gives its own).
     pub hard_penalty: Option<f64>,
     /// The law used in implicit steps.
@@ -125,6 +126,25 @@ pub struct Pair {
     /// rotation-vector components (zero when none is prescribed), as tread reports VR of
     /// rigid bodies with prescribed rotations (the angular velocity for a fixed axis).
     pub angular_velocity: [f64; 3],
+}
+
+/// The rigid master of a pair: analytical (`*RIGID BODY, ANALYTICAL SURFACE=`) or discrete
+/// (the R3D3/R3D4 faces of a `*RIGID BODY, ELSET=`), both in the reference position of the
+/// reference node, which moves them.
+#[derive(Clone, Debug)]
+pub enum MasterSurface {
+    Analytical(RigidSurface),
+    Faceted(std::sync::Arc<faceted::FacetedSurface>),
+}
+
+impl MasterSurface {
+    /// The closest point to `x` (the surface in its reference position).
+    pub fn project(&self, x: [f64; 3]) -> rigid::Projection {
+        match self {
+            MasterSurface::Analytical(s) => s.project(x),
+            MasterSurface::Faceted(s) => s.project(x),
+        }
+    }
 }
 
 type Mat3 = [[f64; 3]; 3];
@@ -302,65 +322,10 @@ impl ContactSet {
                     continue; // reported by the deck reader
                 };
                 let master = &model.surfaces.list[master_ix];
-                let SurfaceKind::Analytic(analytic) = &master.kind else {
-                    errors.push(
-                        Diagnostic::error(
-                            "tread::run::not_supported",
-                            format!(
-                                "not supported yet: contact with a deformable master surface ({} is TYPE={}); the master must be an analytical rigid surface",
-                                master.name,
-                                master.kind.type_name()
-                            ),
-                        )
-                        .with_label(master_ref.span, "master surface")
-                        .with_help("use a *SURFACE, TYPE=SEGMENTS, CYLINDER or REVOLUTION with *RIGID BODY, ANALYTICAL SURFACE= as the master"),
-                    );
-                    continue;
-                };
-                let Some(body) = model
-                    .constraints
-                    .rigid_bodies
-                    .iter()
-                    .find(|b| b.analytical_surface == Some(master_ix))
+                let Some((ref_node, surface)) =
+                    master_surface(model, master_ix, master_ref.span, &mut errors)
                 else {
-                    errors.push(
-                        Diagnostic::error(
-                            "tread::run::rigid_surface_without_body",
-                            format!(
-                                "the analytical surface {} belongs to no *RIGID BODY, so nothing moves it and nothing carries its force",
-                                master.name
-                            ),
-                        )
-                        .with_label(master_ref.span, "master surface")
-                        .with_note(master.origin, "defined here")
-                        .with_help(format!("add *RIGID BODY, ANALYTICAL SURFACE={}, REF NODE=<node>", master.name)),
-                    );
                     continue;
-                };
-                let Some(ref_node) = body.ref_node else {
-                    errors.push(
-                        Diagnostic::error(
-                            "tread::run::rigid_body_without_ref_node",
-                            "this *RIGID BODY has no reference node",
-                        )
-                        .with_label(body.origin, "REF NODE= missing or not found")
-                        .with_help("REF NODE=label of the node the surface moves with"),
-                    );
-                    continue;
-                };
-                let surface = match RigidSurface::new(analytic) {
-                    Ok(s) => s,
-                    Err(e) => {
-                        errors.push(
-                            Diagnostic::error(
-                                "tread::run::bad_rigid_surface",
-                                format!("analytical surface {}: {e}", master.name),
-                            )
-                            .with_label(master.origin, "this surface")
-                            .with_help("give START, then LINE / CIRCL segments (arcs below 180°)"),
-                        );
-                        continue;
-                    }
                 };
                 // Slave nodes and their areas.
                 let mut area: std::collections::BTreeMap<u32, f64> = Default::default();
@@ -1143,22 +1108,159 @@ fn hrz_areas(shape: FacetShape, x: &[[f64; 3]]) -> Vec<f64> {
     diag
 }
 
+/// The master surface `master_ix` of a pair and the reference node that moves it: an
+/// analytical surface of a `*RIGID BODY, ANALYTICAL SURFACE=`, or the SPOS/SNEG faces of the
+/// R3D3/R3D4 elements of one `*RIGID BODY, ELSET=` (`faceted`). None (and the reason in
+/// `errors`) when it is neither.
+fn master_surface(
+    model: &Model,
+    master_ix: usize,
+    span: Span,
+    errors: &mut Vec<Diagnostic>,
+) -> Option<(u32, MasterSurface)> {
+    let master = &model.surfaces.list[master_ix];
+    let mesh = &model.mesh;
+    let bodies = &model.constraints.rigid_bodies;
+    let (body, surface) = match &master.kind {
+        SurfaceKind::Analytic(analytic) => {
+            let Some(body) = bodies
+                .iter()
+                .find(|b| b.analytical_surface == Some(master_ix))
+            else {
+                errors.push(
+                    Diagnostic::error(
+                        "tread::run::rigid_surface_without_body",
+                        format!(
+                            "the analytical surface {} belongs to no *RIGID BODY, so nothing moves it and nothing carries its force",
+                            master.name
+                        ),
+                    )
+                    .with_label(span, "master surface")
+                    .with_note(master.origin, "defined here")
+                    .with_help(format!("add *RIGID BODY, ANALYTICAL SURFACE={}, REF NODE=<node>", master.name)),
+                );
+                return None;
+            };
+            match RigidSurface::new(analytic) {
+                Ok(s) => (body, MasterSurface::Analytical(s)),
+                Err(e) => {
+                    errors.push(
+                        Diagnostic::error(
+                            "tread::run::bad_rigid_surface",
+                            format!("analytical surface {}: {e}", master.name),
+                        )
+                        .with_label(master.origin, "this surface")
+                        .with_help("give START, then LINE / CIRCL segments (arcs below 180°)"),
+                    );
+                    return None;
+                }
+            }
+        }
+        SurfaceKind::Element(list) => {
+            // Every face on a rigid element of one discrete rigid body.
+            let body_of = |e: u32| {
+                bodies.iter().find(|b| {
+                    b.elset
+                        .is_some_and(|s| mesh.elsets.sets[s].members.contains(&e))
+                })
+            };
+            let deformable = || {
+                Diagnostic::error(
+                    "tread::run::not_supported",
+                    format!(
+                        "not supported yet: contact with a deformable master surface ({} is on elements that are not the R3D3 / R3D4 elements of one *RIGID BODY, ELSET=); the master must be rigid",
+                        master.name
+                    ),
+                )
+                .with_label(span, "master surface")
+                .with_note(master.origin, "defined here")
+                .with_help("use an analytical surface (*RIGID BODY, ANALYTICAL SURFACE=) or the SPOS / SNEG faces of R3D3 / R3D4 elements in a *RIGID BODY, ELSET=")
+            };
+            let mut body: Option<&crate::model::constraint::RigidBody> = None;
+            let mut faces = Vec::with_capacity(list.len());
+            for &(e, face) in list {
+                let ty = mesh.elements.types[e as usize];
+                let this =
+                    body_of(e).filter(|_| ty.family() == crate::model::element_type::Family::Rigid);
+                let (Some(this), Some(local)) = (this, faces::face_nodes(ty, face)) else {
+                    errors.push(deformable());
+                    return None;
+                };
+                if body.is_some_and(|b| !std::ptr::eq(b, this)) {
+                    errors.push(deformable());
+                    return None;
+                }
+                body = Some(this);
+                let conn = mesh.elements.nodes(e);
+                faces.push(
+                    local
+                        .iter()
+                        .map(|&a| mesh.nodes.coords[conn[a as usize] as usize])
+                        .collect::<Vec<_>>(),
+                );
+            }
+            let Some(body) = body else {
+                errors.push(deformable());
+                return None;
+            };
+            match faceted::FacetedSurface::new(&faces) {
+                Ok(s) => (body, MasterSurface::Faceted(std::sync::Arc::new(s))),
+                Err(e) => {
+                    errors.push(
+                        Diagnostic::error(
+                            "tread::run::bad_rigid_surface",
+                            format!("discrete rigid surface {}: {e}", master.name),
+                        )
+                        .with_label(master.origin, "this surface")
+                        .with_help("check the nodes of its R3D3 / R3D4 elements"),
+                    );
+                    return None;
+                }
+            }
+        }
+        SurfaceKind::Node(_) => {
+            errors.push(
+                Diagnostic::error(
+                    "tread::run::not_supported",
+                    format!(
+                        "not supported yet: a node-based master surface ({}); the master must be rigid",
+                        master.name
+                    ),
+                )
+                .with_label(span, "master surface")
+                .with_help("use an analytical surface or the SPOS / SNEG faces of R3D3 / R3D4 elements in a *RIGID BODY, ELSET="),
+            );
+            return None;
+        }
+    };
+    let Some(ref_node) = body.ref_node else {
+        errors.push(
+            Diagnostic::error(
+                "tread::run::rigid_body_without_ref_node",
+                "this *RIGID BODY has no reference node",
+            )
+            .with_label(body.origin, "REF NODE= missing or not found")
+            .with_help("REF NODE=label of the node the surface moves with"),
+        );
+        return None;
+    };
+    Some((ref_node, surface))
+}
+
 /// `*RIGID BODY` forms the solver does not execute yet.
 fn unsupported_rigid_bodies(model: &Model) -> Vec<Diagnostic> {
     let mut out = Vec::new();
     for body in &model.constraints.rigid_bodies {
-        let help = "discrete rigid bodies (ELSET=) are not in this version; an analytical surface with REF NODE= and TIE NSET / PIN NSET bodies run";
+        let help = "bodies that run: an analytical surface with REF NODE=, TIE NSET / PIN NSET, and ELSET= of R3D3 / R3D4 elements";
         // TIE NSET / PIN NSET bodies are `analysis::rigid_body`'s (it reports their errors).
         if body.tie_nset.is_some() || body.pin_nset.is_some() {
             continue;
         }
+        // Discrete rigid bodies (ELSET=) are tie-node bodies too (their errors likewise).
         if body.elset.is_some() {
-            out.push(not_supported(
-                "*RIGID BODY, ELSET (discrete rigid elements)",
-                body.origin,
-                help,
-            ));
-        } else if body.rot_node.is_some() {
+            continue;
+        }
+        if body.rot_node.is_some() {
             out.push(not_supported("*RIGID BODY, ROT NODE", body.origin, help));
         } else if body.position != crate::model::constraint::RefNodePosition::Input {
             out.push(not_supported(

@@ -30,7 +30,7 @@ fn graded(h: f64, fine: usize, ratio: f64, length: f64) -> Vec<f64> {
 /// A structured C3D8 block on the node grid xs × ys × zs (node label 1 + i + nx(j + ny k)),
 /// with node sets XMIN, XMAX, ZMIN, ZMAX, YALL... and the element surface BOTTOM (faces on
 /// z = zs[0], S1) or TOP (S2).
-fn block(xs: &[f64], ys: &[f64], zs: &[f64]) -> String {
+pub(crate) fn block(xs: &[f64], ys: &[f64], zs: &[f64]) -> String {
     let (nx, ny, nz) = (xs.len(), ys.len(), zs.len());
     let id = |i: usize, j: usize, k: usize| 1 + i + nx * (j + ny * k);
     let eid = |i: usize, j: usize, k: usize| 1 + i + (nx - 1) * (j + (ny - 1) * k);

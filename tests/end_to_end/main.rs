@@ -12,6 +12,7 @@ mod diagnose;
 mod diagnose_cases;
 mod diagnose_decks;
 mod diagnostics;
+mod discrete_rigid;
 mod explicit_dynamics;
 mod fluid_cavity;
 mod grammar;
