@@ -759,6 +759,8 @@ fn attempt_increment(
     let mut contact_status = system.contact.as_ref().map(|c| c.start_status());
     // The last full-Newton correction, while its scale is searched ([`CorrectionSearch`]).
     let mut search: Option<CorrectionSearch> = None;
+    // r_ε of the last assembled tangent (newton::round_off_floor).
+    let mut round_off = 0.0;
     loop {
         // Reuse the kernel for this iteration's solve? Decided before the assembly, so that a
         // reused iteration assembles the residual only (without contact, whose evaluation is
@@ -932,12 +934,25 @@ fn attempt_increment(
             .filter(|&d| !fixed[d])
             .map(|d| (u[d / 3][d % 3] - u_start[d / 3][d % 3]).abs())
             .fold(0.0, f64::max);
+        if with_tangent {
+            let largest_coordinate = (0..system.node_count)
+                .map(|n| {
+                    let x = model.mesh.nodes.coords[n];
+                    (0..3).fold(0.0f64, |m, i| m.max((x[i] + u[n][i]).abs()))
+                })
+                .fold(0.0, f64::max);
+            round_off = newton::round_off_floor(
+                newton::largest_free_diagonal(&system.plan.pattern, &values, &fixed),
+                largest_coordinate,
+            );
+        }
         let norms = IterationNorms {
             residual_max,
             residual_dof,
             correction_max,
             increment_max,
             force_scale: controls.force_scale(force_average.with_current(q)),
+            round_off,
         };
         history.push(residual_max);
         record.force_scale = norms.force_scale;
@@ -945,7 +960,10 @@ fn attempt_increment(
             (Some(contact), Some(previous)) => {
                 let jump = contact.status_change_force(previous);
                 *previous = contact.status();
-                jump > controls.field.residual_ratio * norms.force_scale
+                // A status change whose force is at the residual's round-off floor (a
+                // node resting at zero gap, closing and opening by ε |x|) is no
+                // discontinuity.
+                jump > (controls.field.residual_ratio * norms.force_scale).max(norms.round_off)
             }
             _ => false,
         };

@@ -11,7 +11,18 @@
 //!           or  r_max ≤ ε_ℓ q̃                                  ε_ℓ = 10⁻⁸ (linear increment)
 //! ```
 //!
-//! (q̃ replaced by q_u throughout the step when the deck gives one), and the
+//! (q̃ replaced by q_u throughout the step when the deck gives one), and in any case
+//!
+//! ```text
+//! converged  ⇐  r_max ≤ r_ε = ρ ε_mach K_max |x|_max                    ρ = 64
+//! ```
+//!
+//! the round-off floor of the residual itself (K_max the largest diagonal of the free dofs'
+//! tangent, |x|_max the largest coordinate of the current configuration): a force computed
+//! from positions carries an error of order ε_mach K |x| (a penalty contact force K A g with
+//! the gap g a difference of coordinates), so no correction can bring r_max below it. In a
+//! model that carries no force (every motion prescribed rigid, q̃ itself round-off) this is
+//! the only test the residual can pass; in a loaded model it is far below R_n q̃. And the
 //! time-incrementation constants of `*CONTROLS, PARAMETERS=TIME INCREMENTATION`
 //! ([`TimeIncrementationControls`]).
 
@@ -119,6 +130,42 @@ pub struct IterationNorms {
     pub increment_max: f64,
     /// q̃, the time-averaged force magnitude.
     pub force_scale: f64,
+    /// r_ε, the round-off floor of the residual ([`round_off_floor`]; 0: none known).
+    pub round_off: f64,
+}
+
+/// ρ of the round-off floor: the residual of one node sums a few dozen terms, each with an
+/// error of a few ε_mach K |x|.
+const ROUND_OFF_RESIDUAL: f64 = 64.0;
+
+/// r_ε = ρ ε_mach K_max |x|_max, the residual below which no correction can go (module docs),
+/// from the largest diagonal entry of the tangent on the free dofs and the largest
+/// coordinate of the current configuration.
+pub fn round_off_floor(largest_diagonal: f64, largest_coordinate: f64) -> f64 {
+    let floor = ROUND_OFF_RESIDUAL * f64::EPSILON * largest_diagonal * largest_coordinate;
+    if floor.is_finite() {
+        floor
+    } else {
+        0.0
+    }
+}
+
+/// The largest |A_jj| over the dofs that are not fixed.
+pub fn largest_free_diagonal(pattern: &SparsityPattern, values: &[f64], fixed: &[bool]) -> f64 {
+    let col_ptr = pattern.col_ptr();
+    let row_idx = pattern.row_idx();
+    let mut largest = 0.0f64;
+    for j in 0..pattern.dof_count() {
+        if fixed[j] {
+            continue;
+        }
+        for k in col_ptr[j] as usize..col_ptr[j + 1] as usize {
+            if row_idx[k] as usize == j {
+                largest = largest.max(values[k].abs());
+            }
+        }
+    }
+    largest
 }
 
 impl Controls {
@@ -131,6 +178,10 @@ impl Controls {
         // even where every force is round-off and q̃ with it (a rigid-body motion of the
         // whole model), so the residual test has no scale.
         if n.correction_max <= 1e-12 * n.increment_max {
+            return true;
+        }
+        // The residual at its own round-off floor: no correction can reduce it.
+        if n.residual_max <= n.round_off {
             return true;
         }
         let field = &self.field;
@@ -350,6 +401,7 @@ mod tests {
             correction_max: 1e-4,
             increment_max: 1.0,
             force_scale: 1.0,
+            round_off: 0.0,
         };
         assert!(c.converged(&n));
         n.correction_max = 0.1;
@@ -361,5 +413,35 @@ mod tests {
         );
         n.residual_max = f64::NAN;
         assert!(!c.converged(&n));
+    }
+
+    /// Requirement (a model that carries no force converges): with q̃ at round-off (every
+    /// motion prescribed rigid) a residual at the round-off floor ρ ε K |x| of its own terms
+    /// is converged, whatever q̃ says; one above the floor is not.
+    #[test]
+    fn a_residual_at_its_round_off_floor_is_converged() {
+        let c = Controls::default();
+        // The turned discrete plate (tests/end_to_end/discrete_rigid.rs): contact K A =
+        // 1e5 × 0.0625 on the slave diagonal, coordinates up to 1.5, r = 1.4e-12, q̃ = 1.3e-15,
+        // corrections 1e-16 against an increment of 1.4e-4.
+        let floor = round_off_floor(6.3e3, 1.5);
+        assert!(floor > 1.4e-12 && floor < 1e-9, "{floor}");
+        let mut n = IterationNorms {
+            residual_max: 1.4e-12,
+            residual_dof: 0,
+            correction_max: 1.1e-16,
+            increment_max: 1.4e-4,
+            force_scale: 1.3e-15,
+            round_off: 0.0,
+        };
+        assert!(
+            !c.converged(&n),
+            "without the floor the residual test fails"
+        );
+        n.round_off = floor;
+        assert!(c.converged(&n));
+        n.residual_max = 10.0 * floor;
+        assert!(!c.converged(&n));
+        assert_eq!(round_off_floor(f64::INFINITY, 1.0), 0.0);
     }
 }
