@@ -65,11 +65,16 @@ fn friction_deck(rigid: &str, master: &str, slide: f64) -> String {
     )
 }
 
-/// (RF1, RF3 of the reference node, CFORCE1, CFORCE3, ALLFD) at the end of each step, and
-/// the CSTRESS field values of the first step's last frame.
+/// (RF1, RF3 of the reference node, CFORCE1, CFORCE3, ALLFD) at the end of each step (total
+/// times 1 and 2), and the CSTRESS field values of the first step's last frame.
+///
+/// The rows are found by time, not by position: the two runs need not take the same
+/// increments (session 16: a cut-back sequence decided by round-off gave the plane 21
+/// increments in the slide and the plate 18, and the sample in the middle of the history
+/// was then t = 1.0785 in one run and t = 1.1203 in the other).
 fn friction_results(odb: &Odb, pair: &str) -> (Vec<[f64; 5]>, Vec<f64>) {
     let series = |name: &str| odb.history(name).unwrap();
-    let rf1 = series("RF1@REF");
+    let time = series("RF1@REF").total_time;
     let names = [
         "RF1@REF".to_string(),
         "RF3@REF".to_string(),
@@ -77,7 +82,12 @@ fn friction_results(odb: &Odb, pair: &str) -> (Vec<[f64; 5]>, Vec<f64>) {
         format!("CFORCE3@{pair}"),
         "ALLFD@ASSEMBLY".to_string(),
     ];
-    let ends = [rf1.value.len() / 2, rf1.value.len() - 1];
+    let last_at = |t: f64| {
+        time.iter()
+            .position(|&s| (s - t).abs() <= 1e-12 * t)
+            .unwrap_or_else(|| panic!("no history sample at t = {t}: {time:?}"))
+    };
+    let ends = [last_at(1.0), last_at(2.0)];
     let rows = ends
         .iter()
         .map(|&k| {
@@ -97,8 +107,20 @@ fn friction_results(odb: &Odb, pair: &str) -> (Vec<[f64; 5]>, Vec<f64>) {
 
 /// Requirement (a discrete rigid plate is the analytical plane, implicit): the friction
 /// block pressed onto an R3D4 plate of 36 facets (every slave node on a facet edge or
-/// vertex) and slid by 0.2 gives the reaction forces RF1, RF3 of the reference node, CFORCE,
-/// ALLFD and the contact stresses CSTRESS of the analytical plane z = 0 to 1e-9 relative.
+/// vertex) and slid by 0.2 gives the reaction forces RF1, RF3 of the reference node, CFORCE
+/// and the contact stresses CSTRESS of the analytical plane z = 0 to 1e-9 relative at the
+/// end of each step, and ALLFD at the end of the press to 1e-9.
+///
+/// ALLFD at the end of the slide is compared to 1e-4 only: it is the trapezoid sum
+/// Σ ½ (τ₀ + τ₁)·Δs over the increments, so it depends on the increment sequence, and the
+/// slide's sequence is not the same in the two runs. Its first increments cut back when the
+/// residual grows in two consecutive iterations, and which attempt that happens to is
+/// decided at round-off: nodes that slipped during the press start the slide with a trial
+/// traction exactly on the Coulomb cone, so the first tangent is stick or slip by the last
+/// bit. Any change of round-off (more nodes in the model, an isolated node with a
+/// *BOUNDARY is enough; the element stiffness as one matrix product on main) moves it: the
+/// plane took 21 increments and the plate 18 after main's stiffness change. The end states
+/// agree to 1e-11 whatever the path (steady sliding); the dissipation differed by 8e-6.
 #[test]
 fn plate_of_facets_equals_the_analytical_plane_static() {
     let (_dir, result) = run_text("plane_friction", &friction_deck(ROAD, "ROAD", 0.2));
@@ -109,10 +131,20 @@ fn plate_of_facets_equals_the_analytical_plane_static() {
     let odb = Odb::open(&ok(result).odb).unwrap();
     let (facets, facet_stress) = friction_results(&odb, "BOTTOMS-PLATES");
     eprintln!("plane {plane:?}\nfacets {facets:?}");
-    for (a, b) in plane.iter().zip(&facets) {
+    for (step, (a, b)) in plane.iter().zip(&facets).enumerate() {
         let scale = a.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-        for (x, y) in a.iter().zip(b) {
-            assert!((x - y).abs() <= 1e-9 * scale, "{x} against {y}");
+        for (k, (x, y)) in a.iter().zip(b).enumerate() {
+            let path_dependent = step == 1 && k == 4;
+            let tolerance = if path_dependent {
+                1e-4 * x.abs()
+            } else {
+                1e-9 * scale
+            };
+            assert!(
+                (x - y).abs() <= tolerance,
+                "step {}: {x} against {y}",
+                step + 1
+            );
         }
     }
     // The press and the friction are real: N ≈ 1, μ N at the slide.
@@ -213,12 +245,11 @@ fn axis_rotation(axis: [f64; 3], angle: f64) -> [[f64; 3]; 3] {
 /// 1e-8 of E) and no contact force: the facets turned with the block. (Had the facets
 /// stayed, the bottom nodes would have been pushed through them.)
 ///
-/// KNOWN FAILURE (session 15, not investigated): the static run stops in increment 2 with
-/// "no convergence in 16 iterations" at a largest residual of 2.8e-12 (the model carries no
-/// force, so the relative convergence test has no force scale). Run it with
-/// `cargo test --release --test end_to_end discrete_rigid_plate_turns -- --ignored`.
+/// The model carries no force (q̃ is round-off, 1e-15), and the contact's round-off, a gap
+/// of ε |x| times K A, leaves a residual of 1.4e-12 that no correction removes: it converges
+/// on the residual's round-off floor (`solve::newton::round_off_floor`; before session 16 it
+/// did not converge at all).
 #[test]
-#[ignore = "does not converge yet: zero-force model (see the comment)"]
 fn discrete_rigid_plate_turns_rigidly_with_its_reference_node() {
     let xs = [0.0, 0.5, 1.0];
     let angle = 90f64.to_radians();
