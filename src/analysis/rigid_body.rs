@@ -1078,6 +1078,17 @@ pub(crate) fn initial_angular_velocity(model: &Model, node: u32) -> Option<[f64;
 /// Diagnostics for `*BOUNDARY` conditions on tied nodes of rigid bodies.
 pub fn tied_boundary_error(model: &Model, node: u32, origin: Span, body: &RigidBody) -> Diagnostic {
     let labels = &model.mesh.nodes.labels;
+    // A discrete body (ELSET=) ties every node of its rigid elements.
+    let discrete = model
+        .constraints
+        .rigid_bodies
+        .iter()
+        .any(|b| b.origin == body.origin && b.elset.is_some());
+    let help = if discrete {
+        "prescribe the motion on the reference node (dofs 1-6): every node of the body's R3D3 / R3D4 elements follows it"
+    } else {
+        "prescribe the motion on the reference node (dofs 1-6), or take the node out of the TIE / PIN NSET"
+    };
     Diagnostic::error(
         "tread::run::boundary_on_tied_node",
         format!(
@@ -1087,7 +1098,7 @@ pub fn tied_boundary_error(model: &Model, node: u32, origin: Span, body: &RigidB
     )
     .with_label(origin, "this boundary condition")
     .with_label(body.origin, "the rigid body")
-    .with_help("prescribe the motion on the reference node (dofs 1-6), or take the node out of the TIE / PIN NSET")
+    .with_help(help)
 }
 
 #[cfg(test)]

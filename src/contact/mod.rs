@@ -528,7 +528,10 @@ impl ContactSet {
                             )
                             .with_label(mesh.nodes.origin[node as usize], "this node")
                             .with_label(master_ref.span, "master surface")
-                            .with_help("check the side of the surface: its outward normal is the profile direction turned 90° counter-clockwise; reverse the segments if the body is on the other side"),
+                            .with_help(match surface {
+                                MasterSurface::Analytical(_) => "check the side of the surface: its outward normal is the profile direction turned 90° counter-clockwise; reverse the segments if the body is on the other side",
+                                MasterSurface::Faceted(_) => "check the side of the surface: SPOS faces the side the R3D3 / R3D4 element normal points to (right-hand rule over its nodes), SNEG the other; name the other face if the body is on the other side",
+                            }),
                         );
                         break;
                     }
