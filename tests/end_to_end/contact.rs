@@ -85,6 +85,61 @@ pub(crate) fn block(xs: &[f64], ys: &[f64], zs: &[f64]) -> String {
 /// against indentation is checked in the axisymmetric sphere test below.)
 #[test]
 fn hertz_cylinder_on_half_space_static() {
+    let press = hertz_cylinder("hertz", "*STATIC\n0.25, 1.", "", "", HARD);
+    press.check_against_hertz();
+}
+
+/// The plane-strain Hertz press of [`hertz_cylinder_on_half_space_static`]: line load P,
+/// half-width a from the second moment of CPRESS, peak pressure p(0), ∫p dx, and the Hertz
+/// values for P.
+struct CylinderPress {
+    p_line: f64,
+    a: f64,
+    peak: f64,
+    m0: f64,
+    a_hertz: f64,
+    p0_hertz: f64,
+}
+
+impl CylinderPress {
+    fn check_against_hertz(&self) {
+        let CylinderPress {
+            p_line,
+            a,
+            peak,
+            m0,
+            a_hertz,
+            p0_hertz,
+        } = *self;
+        assert!(p_line > 0.0);
+        assert!(
+            (m0 - 0.5 * p_line).abs() < 0.01 * p_line,
+            "pressures carry the load"
+        );
+        assert!(
+            (a / a_hertz - 1.0).abs() < 0.03,
+            "half-width {a} vs Hertz {a_hertz}"
+        );
+        assert!(
+            (peak / p0_hertz - 1.0).abs() < 0.03,
+            "peak pressure {peak} vs {p0_hertz}"
+        );
+    }
+}
+
+/// Hard contact with the procedure's default penalty.
+const HARD: &str = "*SURFACE BEHAVIOR, PRESSURE-OVERCLOSURE=HARD\n";
+
+/// The cylinder of R = 20 pressed 0.06 into the neo-Hookean slice under `procedure`
+/// (`material`: extra material lines, `amplitude`: an *AMPLITUDE named PRESS for the press,
+/// `behavior`: the *SURFACE BEHAVIOR).
+fn hertz_cylinder(
+    name: &str,
+    procedure: &str,
+    material: &str,
+    amplitude: &str,
+    behavior: &str,
+) -> CylinderPress {
     let r = 20.0;
     let t = 0.1;
     let xs = graded(0.05, 30, 1.25, 20.0);
@@ -98,21 +153,26 @@ fn hertz_cylinder_on_half_space_static() {
     let deck = format!(
         "*HEADING\nHertz plane strain\n{}\
          *NODE, NSET=REF\n100000, 0., 0., {r}\n\
-         *MATERIAL, NAME=RUBBER\n*HYPERELASTIC, NEO HOOKE\n0.5, 0.923076923\n\
+         *MATERIAL, NAME=RUBBER\n*HYPERELASTIC, NEO HOOKE\n0.5, 0.923076923\n{material}\
          *SOLID SECTION, ELSET=EALL, MATERIAL=RUBBER\n\
          *SURFACE, NAME=ROLLER, TYPE=CYLINDER\n0., 0., 0., 1., 0., 0.\n0., -1., 0.\n\
          START, {x0}, {z0}\nCIRCL, {}, {z0}, 0., {r}\n\
          *RIGID BODY, ANALYTICAL SURFACE=ROLLER, REF NODE=100000\n\
-         *SURFACE INTERACTION, NAME=SMOOTH\n*SURFACE BEHAVIOR, PRESSURE-OVERCLOSURE=HARD\n\
+         *SURFACE INTERACTION, NAME=SMOOTH\n{behavior}\
          *CONTACT PAIR, INTERACTION=SMOOTH\nTOPS, ROLLER\n\
-         *BOUNDARY\nALL, 2, 2\nXMIN, 1, 1\nZMIN, 1, 3\nREF, 1, 2\nREF, 4, 6\n\
-         *STEP\n*STATIC\n0.25, 1.\n*BOUNDARY\nREF, 3, 3, -0.06\n\
+         *BOUNDARY\nALL, 2, 2\nXMIN, 1, 1\nZMIN, 1, 3\nREF, 1, 2\nREF, 4, 6\n{amplitude}\
+         *STEP\n{procedure}\n*BOUNDARY{}\nREF, 3, 3, -0.06\n\
          *OUTPUT, FIELD\n*CONTACT OUTPUT\nCPRESS\n*NODE OUTPUT\nU\n\
          *OUTPUT, HISTORY\n*CONTACT OUTPUT\nCFORCE, CAREA\n*END STEP\n",
         block(&xs, &[0.0, t], &zs),
-        -x0
+        -x0,
+        if amplitude.is_empty() {
+            ""
+        } else {
+            ", AMPLITUDE=PRESS"
+        }
     );
-    let (_dir, result) = run_text("hertz", &deck);
+    let (_dir, result) = run_text(name, &deck);
     let summary = ok(result);
     let odb = Odb::open(&summary.odb).unwrap();
     let step = &odb.step_names().unwrap()[0];
@@ -138,27 +198,44 @@ fn hertz_cylinder_on_half_space_static() {
     }
     let a = 2.0 * (m2 / m0).sqrt();
     eprintln!(
-        "Hertz: P = {p_line:.5}, a = {a:.4} (Hertz {a_hertz:.4}, {:+.2} %), p0 = {:.4} (Hertz {p0_hertz:.4}, {:+.2} %), ∫p = {:.5} vs P/2 = {:.5}",
+        "Hertz ({name}, {} increments): P = {p_line:.5}, a = {a:.4} (Hertz {a_hertz:.4}, {:+.2} %), p0 = {:.4} (Hertz {p0_hertz:.4}, {:+.2} %), ∫p = {:.5} vs P/2 = {:.5}",
+        summary.steps[0].increments,
         100.0 * (a / a_hertz - 1.0),
         p[0],
         100.0 * (p[0] / p0_hertz - 1.0),
         m0,
         0.5 * p_line
     );
-    assert!(p_line > 0.0);
-    assert!(
-        (m0 - 0.5 * p_line).abs() < 0.01 * p_line,
-        "pressures carry the load"
+    CylinderPress {
+        p_line,
+        a,
+        peak: p[0],
+        m0,
+        a_hertz,
+        p0_hertz,
+    }
+}
+
+/// Requirement (Hertz, plane strain, explicit): the cylinder press of the static test in
+/// `*DYNAMIC, EXPLICIT` (ρ = 1, the press a smooth step over 32 of 40 time units, so the
+/// slice is quasi-static: its slowest wave crosses 20 in about 11) gives a half-width and a
+/// peak pressure within 3 % of Hertz for its line load. The run uses the implicit default
+/// penalty 10 E/ℓ = 520 (LINEAR; the static run with it equals the HARD one): the explicit
+/// default, a tenth of the element's dilatational stiffness, lets the cylinder sink 12 % of
+/// the indentation into this fine (ℓ = 0.05) mesh and spreads the contact (half-width +19 %
+/// against Hertz, measured). Its line load is 9 % below the static test's (0.0632 against
+/// 0.0692): explicit is finite-strain, the static test small-strain; not compared.
+#[test]
+fn hertz_cylinder_on_half_space_explicit() {
+    let penalty = "*SURFACE BEHAVIOR, PRESSURE-OVERCLOSURE=LINEAR\n520.\n";
+    let explicit = hertz_cylinder(
+        "hertz_explicit",
+        "*DYNAMIC, EXPLICIT\n, 40.",
+        "*DENSITY\n1.\n",
+        "*AMPLITUDE, NAME=PRESS, DEFINITION=SMOOTH STEP\n0., 0., 32., 1.\n",
+        penalty,
     );
-    assert!(
-        (a / a_hertz - 1.0).abs() < 0.03,
-        "half-width {a} vs Hertz {a_hertz}"
-    );
-    assert!(
-        (p[0] / p0_hertz - 1.0).abs() < 0.03,
-        "peak pressure {} vs {p0_hertz}",
-        p[0]
-    );
+    explicit.check_against_hertz();
 }
 
 /// The approach u_z(0) − u_z(d) of the surface centre and the point at depth d on the axis
@@ -1166,4 +1243,144 @@ fn turn_energy_balance(odb: &Odb, what: &str) {
         drift < 1e-3 * turn_work.abs(),
         "{what}: ETOTAL drifts by {drift} over the turn (work {turn_work})"
     );
+}
+
+/// The exponential pressure-overclosure law of Abaqus ("Contact pressure-overclosure
+/// relationships", *SURFACE BEHAVIOR, PRESSURE-OVERCLOSURE=EXPONENTIAL): with x = h/c₀ + 1,
+/// p = p₀/(e − 1) · x (eˣ − 1) for h > −c₀, 0 below (h the overclosure, −c₀ the clearance
+/// at which pressure starts).
+fn exponential_pressure(h: f64, c0: f64, p0: f64) -> f64 {
+    let x = h / c0 + 1.0;
+    if x <= 0.0 {
+        0.0
+    } else {
+        p0 / (std::f64::consts::E - 1.0) * x * (x.exp() - 1.0)
+    }
+}
+
+/// One C3D8 unit cube (E = 100, ν = 0: a uniform uniaxial column) whose bottom starts 0.02
+/// above the plane z = 0, its top lowered by 0.04 against the exponential law c₀ = 0.01,
+/// p₀ = 1: contact starts at a gap of 0.01 and ends at an overclosure of about 0.0015.
+fn exponential_deck(procedure: &str, material: &str, amplitude: &str, output: &str) -> String {
+    format!(
+        "*HEADING\nexponential pressure-overclosure\n{}\
+         *NODE, NSET=REF\n1000, 0., 0., -1.\n\
+         *MATERIAL, NAME=BLOCK\n*ELASTIC\n100., 0.\n{material}\
+         *SOLID SECTION, ELSET=EALL, MATERIAL=BLOCK\n\
+         *SURFACE, NAME=ROAD, TYPE=CYLINDER\n0., 0., 0., 1., 0., 0.\n0., -1., 0.\n\
+         START, -10., 0.\nLINE, 10., 0.\n\
+         *RIGID BODY, ANALYTICAL SURFACE=ROAD, REF NODE=1000\n\
+         *SURFACE INTERACTION, NAME=SOFT\n\
+         *SURFACE BEHAVIOR, PRESSURE-OVERCLOSURE=EXPONENTIAL\n0.01, 1.\n\
+         *CONTACT PAIR, INTERACTION=SOFT\nBOTTOMS, ROAD\n\
+         *BOUNDARY\nZMAX, 1, 2\nREF, 1, 6\n{amplitude}\
+         *STEP\n{procedure}\n*BOUNDARY{}\nZMAX, 3, 3, -0.04\n{output}\
+         *NODE OUTPUT\nU\n*CONTACT OUTPUT\nCSTRESS\n*END STEP\n",
+        common_block(),
+        if amplitude.is_empty() {
+            ""
+        } else {
+            ", AMPLITUDE=PRESS"
+        }
+    )
+}
+
+fn common_block() -> String {
+    block(&[0.0, 1.0], &[0.0, 1.0], &[0.02, 1.02])
+}
+
+/// Per field frame: (overclosure h of the bottom nodes, their CPRESS, the column's stress
+/// E (u_bottom − u_top)/L): nodes 1-4 are the bottom, 5-8 the top.
+fn exponential_frames(odb: &Odb) -> Vec<(Vec<f64>, Vec<f64>, f64)> {
+    let step = &odb.step_names().unwrap()[0];
+    let frames = odb.frames(step).unwrap().len();
+    (0..frames)
+        .map(|frame| {
+            let u = odb.nodal_field(step, NodalVariable::U, frame).unwrap();
+            let cstress = odb
+                .nodal_field(step, NodalVariable::CSTRESS, frame)
+                .unwrap();
+            let h: Vec<f64> = (0..4).map(|n| -(0.02 + u[n][2])).collect();
+            let p: Vec<f64> = (0..4).map(|n| cstress[n][0]).collect();
+            let column = 100.0 * (u[0][2] - u[4][2]);
+            (h, p, column)
+        })
+        .collect()
+}
+
+/// Requirement (exponential pressure-overclosure, implicit): a column pressed onto a rigid
+/// plane through the soft law carries at every frame, at each bottom node, the pressure of
+/// the closed form p(h) at that node's overclosure (to 1e-9 of p₀), also at positive gaps
+/// (−c₀ < h < 0, pressure before touching), and that pressure is the column's stress E ε
+/// (equilibrium, to 1e-3 of p₀: 1.4e-4 relative measured, the Newton stopping point at
+/// R_n = 5e-3 of q̃).
+#[test]
+fn exponential_pressure_overclosure_static() {
+    let deck = exponential_deck("*STATIC\n0.1, 1.", "", "", "*OUTPUT, FIELD\n");
+    let (_dir, result) = run_text("exponential_static", &deck);
+    let odb = Odb::open(&ok(result).odb).unwrap();
+    let frames = exponential_frames(&odb);
+    let (mut open_with_pressure, mut overclosed) = (0, 0);
+    for (h, p, column) in &frames {
+        for (h, p) in h.iter().zip(p) {
+            let expected = exponential_pressure(*h, 0.01, 1.0);
+            assert!(
+                (p - expected).abs() < 1e-9,
+                "h {h}: CPRESS {p} against {expected}"
+            );
+            assert!((p - column).abs() < 1e-3, "CPRESS {p} against E ε {column}");
+            if *h < 0.0 && *p > 1e-3 {
+                open_with_pressure += 1;
+            }
+            if *h > 0.0 {
+                overclosed += 1;
+            }
+        }
+    }
+    let (h, p, _) = frames.last().unwrap();
+    eprintln!("exponential, static: last h {:.5e}, p {:.5e}", h[0], p[0]);
+    assert!(open_with_pressure >= 4 && overclosed >= 4, "{frames:?}");
+}
+
+/// Requirement (exponential pressure-overclosure, explicit): the same column pressed
+/// slowly (smooth step over 2 s, about 600 increments) in `*DYNAMIC, EXPLICIT`: the pressure
+/// at each bottom node equals p(h) at its overclosure at every frame (to 1e-9 of p₀), through
+/// open frames with pressure and overclosed ones. (The end state is not compared with the
+/// static run: explicit is finite-strain, so the column's stress is not E Δu/L; measured
+/// h = 2.279e-3 against 2.375e-3 static, p − E Δu/L = −2.7 % whether damped or not.)
+#[test]
+fn exponential_pressure_overclosure_explicit() {
+    let amplitude = "*AMPLITUDE, NAME=PRESS, DEFINITION=SMOOTH STEP\n0., 0., 2., 1.\n";
+    let deck = exponential_deck(
+        "*DYNAMIC, EXPLICIT\n, 2.",
+        "*DENSITY\n1.e-3\n",
+        amplitude,
+        "*OUTPUT, FIELD, NUMBER INTERVAL=20\n",
+    );
+    let (_dir, result) = run_text("exponential_explicit", &deck);
+    let odb = Odb::open(&ok(result).odb).unwrap();
+    let frames = exponential_frames(&odb);
+    assert!(frames.len() >= 20);
+    let (mut open_with_pressure, mut overclosed) = (0, 0);
+    for (h, p, _) in &frames {
+        for (h, p) in h.iter().zip(p) {
+            let expected = exponential_pressure(*h, 0.01, 1.0);
+            assert!(
+                (p - expected).abs() < 1e-9,
+                "h {h}: CPRESS {p} against {expected}"
+            );
+            if *h < 0.0 && *p > 1e-3 {
+                open_with_pressure += 1;
+            }
+            if *h > 0.0 {
+                overclosed += 1;
+            }
+        }
+    }
+    let (h, p, column) = frames.last().unwrap();
+    eprintln!(
+        "exponential, explicit: last h {:.5e}, p {:.5e}, E Δu/L {column:.5e}",
+        h[0], p[0]
+    );
+    assert!(open_with_pressure >= 4 && overclosed >= 4);
 }
