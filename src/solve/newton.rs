@@ -423,13 +423,14 @@ mod tests {
         let c = Controls::default();
         // The turned discrete plate (tests/end_to_end/discrete_rigid.rs): contact K A =
         // 1e5 × 0.0625 on the slave diagonal, coordinates up to 1.5, r = 1.4e-12, q̃ = 1.3e-15,
-        // corrections 1e-16 against an increment of 1.4e-4.
+        // a correction of 6.6e-16 against an increment of 1.4e-4 (above the correction's
+        // own round-off test, 1e-12 of the increment).
         let floor = round_off_floor(6.3e3, 1.5);
         assert!(floor > 1.4e-12 && floor < 1e-9, "{floor}");
         let mut n = IterationNorms {
             residual_max: 1.4e-12,
             residual_dof: 0,
-            correction_max: 1.1e-16,
+            correction_max: 6.6e-16,
             increment_max: 1.4e-4,
             force_scale: 1.3e-15,
             round_off: 0.0,
