@@ -13,7 +13,10 @@ pub fn run_text(
     std::fs::write(&path, text).unwrap();
     // A corpus of the suite's decks for mutation fuzzing of `tread run` (docs/fuzzing.md).
     if let Some(keep) = std::env::var_os("TREAD_KEEP_DECKS") {
-        let _ = std::fs::write(std::path::Path::new(&keep).join(format!("{name}.inp")), text);
+        let _ = std::fs::write(
+            std::path::Path::new(&keep).join(format!("{name}.inp")),
+            text,
+        );
     }
     let (deck, model, diags) = tread::load(&path, &Default::default());
     assert!(!diags.has_errors(), "deck errors: {:?}", diags.sorted());
