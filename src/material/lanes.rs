@@ -82,12 +82,6 @@ pub fn ln(x: f64) -> f64 {
     e * LN2_HIGH + (2.0 * s * series + e * LN2_LOW)
 }
 
-/// Cyclic Jacobi sweeps before the convergence check of [`symmetric_eigen`] starts: none.
-/// The check (six products per lane) is far cheaper than a sweep (three rotations), and a
-/// matrix already diagonal to the test's 1e-17 (b_e^tr of a point at rest, or of an element
-/// strained along its axes) needs no rotation at all; a further rotation would change the
-/// results below rounding only (t ≈ a_pq / (a_qq − a_pp) ≤ 1e-17).
-const FIRST_SWEEPS: usize = 0;
 /// Sweeps at most (Jacobi converges quadratically; 3 × 3 matrices need 4 to 6).
 const MAX_SWEEPS: usize = 12;
 
@@ -113,17 +107,20 @@ pub fn symmetric_eigen<const N: usize>(a: &[[f64; N]; 6]) -> ([[f64; N]; 3], [[f
     // (p, q, and the indices in `off` of pq, rp, rq with r the third axis) of the planes.
     const PLANES: [(usize, usize, usize, usize, usize); 3] =
         [(0, 1, 0, 1, 2), (0, 2, 1, 0, 2), (1, 2, 2, 0, 1)];
-    for sweep in 0..MAX_SWEEPS {
-        if sweep >= FIRST_SWEEPS {
-            let mut converged = true;
-            for l in 0..N {
-                let o = off[0][l] * off[0][l] + off[1][l] * off[1][l] + off[2][l] * off[2][l];
-                let s = d[0][l] * d[0][l] + d[1][l] * d[1][l] + d[2][l] * d[2][l];
-                converged &= o <= 1e-34 * s;
-            }
-            if converged {
-                break;
-            }
+    for _ in 0..MAX_SWEEPS {
+        // The check before every sweep (six products per lane) is far cheaper than a sweep
+        // (three rotations): a matrix already diagonal to the test (b_e^tr of a point at
+        // rest, or of an element strained along its axes) needs no rotation, and a further
+        // rotation would change the results below rounding only (t ≈ a_pq / (a_qq − a_pp)
+        // ≤ 1e-17).
+        let mut converged = true;
+        for l in 0..N {
+            let o = off[0][l] * off[0][l] + off[1][l] * off[1][l] + off[2][l] * off[2][l];
+            let s = d[0][l] * d[0][l] + d[1][l] * d[1][l] + d[2][l] * d[2][l];
+            converged &= o <= 1e-34 * s;
+        }
+        if converged {
+            break;
         }
         for &(p, q, pq, rp, rq) in &PLANES {
             for l in 0..N {
