@@ -4,7 +4,7 @@
 //! and the residual before and after against time with the located windows shaded.
 
 use super::locate::{RegionKind, Signal};
-use super::{Diagnosis, Hypothesis, Status};
+use super::{Diagnosis, Hypothesis, Region, Status};
 use crate::post::recording::Recording;
 use plotters::prelude::*;
 use serde_json::{json, Value};
@@ -163,19 +163,7 @@ pub fn to_markdown(d: &Diagnosis) -> String {
     if d.mismatch.is_empty() {
         s.push_str("No region holds a concentration of the residual.\n\n");
     } else {
-        s.push_str("| signal | where | t | share of residual energy | white share |\n|---|---|---|---|---|\n");
-        for r in &d.mismatch {
-            s.push_str(&format!(
-                "| {} | {} | {:.4} … {:.4} | {} | {} |\n",
-                r.signal,
-                r.place,
-                r.t_start,
-                r.t_end,
-                percent(r.share, 1),
-                percent(r.expected, 1)
-            ));
-        }
-        s.push('\n');
+        region_table(&mut s, &d.mismatch);
     }
     if let Some(r) = d.remaining.as_ref().filter(|r| r.systematic) {
         s.push_str(&remaining_markdown(r, d.winner.map(|w| &d.hypotheses[w])));
@@ -253,19 +241,7 @@ fn remaining_markdown(r: &super::Remaining, chosen: Option<&Hypothesis>) -> Stri
         pct(Some(r.systematic_nrmse))
     );
     if !r.regions.is_empty() {
-        s.push_str("| signal | where | t | share of residual energy | white share |\n|---|---|---|---|---|\n");
-        for g in &r.regions {
-            s.push_str(&format!(
-                "| {} | {} | {:.4} … {:.4} | {} | {} |\n",
-                g.signal,
-                g.place,
-                g.t_start,
-                g.t_end,
-                percent(g.share, 1),
-                percent(g.expected, 1)
-            ));
-        }
-        s.push('\n');
+        region_table(&mut s, &r.regions);
     }
     if let Some(a) = r
         .signature
@@ -474,6 +450,26 @@ fn draw(
         .draw()
         .map_err(|e| e.to_string())?;
     root.present().map_err(|e| e.to_string())
+}
+
+/// The located regions as a markdown table (signal, place, time span, share of the residual
+/// energy beside the share white noise would give), followed by a blank line.
+fn region_table(s: &mut String, regions: &[Region]) {
+    s.push_str(
+        "| signal | where | t | share of residual energy | white share |\n|---|---|---|---|---|\n",
+    );
+    for g in regions {
+        s.push_str(&format!(
+            "| {} | {} | {:.4} … {:.4} | {} | {} |\n",
+            g.signal,
+            g.place,
+            g.t_start,
+            g.t_end,
+            percent(g.share, 1),
+            percent(g.expected, 1)
+        ));
+    }
+    s.push('\n');
 }
 
 #[cfg(test)]
